@@ -187,11 +187,7 @@ impl PointMass {
     ///
     /// Equal to [`eval_hessian_reference`](Self::eval_hessian_reference) to
     /// rounding (test `hand_hessian_equals_the_dual_reference`) at some 1/7
-    /// of its cost. Measured on Mugello (ds = 5 m): the point-mass solve is
-    /// bitwise unchanged, but the ST-DQ homotopy after it took 191 instead
-    /// of 209 iterations (trapezoidal) and 383 instead of 346
-    /// (Hermite-Simpson), lap times within 8e-6 s: the homotopy path is
-    /// sensitive to last-bit changes, so the switch is left to a decision.
+    /// of its cost; the model's [`VehicleModel::eval_hessian`].
     pub fn eval_hessian_by_hand(&self, z: &[f64], road: &RoadPoint, w: &[f64], hess: &mut [f64]) {
         let kappa = road.kappa;
         let (u, n, al, fx, ay) = (z[U], z[N], z[AL], z[FX], z[AY]);
@@ -298,13 +294,11 @@ impl VehicleModel for PointMass {
         }
     }
 
-    /// One `Dual2SVec64<5>` pass of the weighted sum
-    /// ([`PointMass::eval_hessian_reference`]). [`PointMass::eval_hessian_by_hand`]
-    /// is some 7 times cheaper and equal to rounding, but switching changes
-    /// the last bits of the point-mass solution and with them the path of
-    /// the homotopy stages that follow (not adopted yet: see its doc).
+    /// The product-rule Hessian ([`PointMass::eval_hessian_by_hand`]),
+    /// equal to the `Dual2SVec64<5>` reference to rounding (tested) at some
+    /// 1/7 of its cost.
     fn eval_hessian(&self, z: &[f64], road: &RoadPoint, w: &[f64], hess: &mut [f64]) {
-        self.eval_hessian_reference(z, road, w, hess);
+        self.eval_hessian_by_hand(z, road, w, hess);
     }
 
     fn derived_names(&self) -> Vec<&'static str> {

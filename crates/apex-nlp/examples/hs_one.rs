@@ -5,6 +5,9 @@ fn main() {
     let number: u32 = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(71);
     let mut s = apex_nlp::Settings::default();
     s.print_level = 3;
+    if let Some(t) = std::env::var("TOL").ok().and_then(|v| v.parse().ok()) {
+        s.tol = t;
+    }
     if args.iter().any(|a| a == "adaptive") {
         s.mu_strategy = apex_nlp::MuStrategy::Adaptive;
     }

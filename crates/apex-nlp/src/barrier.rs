@@ -1,8 +1,9 @@
 //! Updating the barrier parameter `mu`.
 //!
 //! * Monotone (Fiacco-McCormick): when the barrier problem is solved to
-//!   `E_mu <= kappa_epsilon mu`, set `mu <- max(tol/10, min(kappa_mu mu,
-//!   mu^theta_mu))` and `tau <- max(tau_min, 1 - mu)`, possibly several times
+//!   `E_mu <= kappa_epsilon mu`, set `mu <- max(mu_floor, min(kappa_mu mu,
+//!   mu^theta_mu))` (the paper's `mu_floor = tol/10`; apex takes IPOPT's
+//!   refinement, see `monotone_floor`) and `tau <- max(tau_min, 1 - mu)`, possibly several times
 //!   in one iteration; reset the filter (Waechter and Biegler 2006, eqs. (7),
 //!   (8), Sec. 3.2).
 //! * Adaptive: in *free mode* `mu = sigma * avg(s z)` with the LOQO rule
@@ -106,12 +107,24 @@ fn monotone(ctx: &Context<'_>, ph: &mut Phase, res: &Residuals, floor: f64) -> R
     }
 }
 
+/// Smallest `mu` of the monotone rule: IPOPT's `min(tol, compl_inf_tol) /
+/// (barrier_tol_factor + 1)`, with `compl_inf_tol` (a test on the
+/// unscaled complementarity) converted to the scaled problem. The barrier
+/// problem of that `mu`, solved to `kappa_eps mu`, then meets the overall
+/// tolerance and the absolute complementarity test. (The paper's `tol / 10`
+/// stalls at a `mu` whose complementarity fails `tol_compl_inf` whenever
+/// `tol` is loose, e.g. for the intermediate stages of a homotopy.)
+fn monotone_floor(ctx: &Context<'_>) -> f64 {
+    let s = ctx.s;
+    s.tol.min(s.tol_compl_inf * ctx.ev.obj_scale) / (s.mu_barrier_tol_factor + 1.0)
+}
+
 /// Updates `mu` (and `tau`) at the start of an iteration.
 pub(crate) fn update(ctx: &Context<'_>, ph: &mut Phase, res: &Residuals) -> Result<(), End> {
     let s = ctx.s;
     let n_bounds = ph.it.zl.len() + ph.it.zu.len();
     if !ph.mu_ctl.adaptive || n_bounds == 0 {
-        return monotone(ctx, ph, res, s.tol / 10.0);
+        return monotone(ctx, ph, res, monotone_floor(ctx));
     }
     let l_max = s.mu_adaptive_ref_iters as usize;
     let red = s.mu_adaptive_kkt_red_fact;

@@ -15,10 +15,13 @@ use crate::linsolve::FactorMode;
 #[serde(rename_all = "snake_case")]
 pub enum MuStrategy {
     /// Fiacco-McCormick: solve each barrier problem to `mu_barrier_tol_factor * mu`,
-    /// then `mu <- max(tol/10, min(kappa_mu mu, mu^theta_mu))` (Waechter and
-    /// Biegler 2006, eq. (7)). IPOPT's default and apex's: on the
-    /// minimum-lap-time problems (Mugello, 1049 nodes, `pm -> st-ce -> st-dq`
-    /// homotopy) it needs 380 iterations against 521 for the adaptive rule.
+    /// then `mu <- max(mu_floor, min(kappa_mu mu, mu^theta_mu))` (Waechter and
+    /// Biegler 2006, eq. (7); `mu_floor = min(tol, tol_compl_inf) /
+    /// (mu_barrier_tol_factor + 1)` as in IPOPT, the complementarity
+    /// tolerance converted to the scaled problem). IPOPT's default and
+    /// apex's: on the minimum-lap-time problems (Mugello, 1049 nodes,
+    /// `pm -> st-ce -> st-dq` homotopy) it needed 380 iterations against 521
+    /// for the adaptive rule.
     #[default]
     Monotone,
     /// `mu` chosen every iteration by the LOQO rule from the spread of the
@@ -236,6 +239,18 @@ pub struct Settings {
     /// Include `delta_w d^T d` in the curvature of the test. Default `true`
     /// (`neg_curv_test_reg`).
     pub reg_neg_curv_test_reg: bool,
+    /// After an iteration whose step needed `delta_w > 0`, the unperturbed
+    /// matrix (IC-1) is tried only every `k`-th iteration; the others start
+    /// directly at `kappa_w^- delta_w^last` (IC-4), saving the factorisation
+    /// that would only report the wrong inertia again. Once an unperturbed
+    /// matrix is accepted it is tried every iteration until it fails. `1` =
+    /// every iteration (Waechter and Biegler 2006, IPOPT). Default `2`. On
+    /// the ST-DQ homotopy on Mugello (Hermite-Simpson, all stages to
+    /// `tol`) `2` needed 21 % fewer factorisations than `1` for 341
+    /// iterations against 346; `3` and `5` keep a perturbation on where none
+    /// is needed and took 359 and 403 iterations. Over the 14 circuits
+    /// (default homotopy, battery on) `2` took 1.7 % fewer iterations.
+    pub reg_unperturbed_trial_period: u32,
 
     // ---------------------------------------------------------------- linear solver
     /// Threads of the sparse factorisation: `1` = sequential (deterministic,
@@ -339,6 +354,7 @@ impl Default for Settings {
             reg_static_jacobian: 1e-9,
             reg_neg_curv_test_tol: 0.0,
             reg_neg_curv_test_reg: true,
+            reg_unperturbed_trial_period: 2,
             linsolve_threads: 1,
             linsolve_mode: FactorMode::Auto,
             linsolve_min_refinement_steps: 0,

@@ -98,6 +98,7 @@ pub fn solve_with_observer(
             max: settings.reg_max_hessian_perturbation,
             dc_bar: settings.reg_jacobian_perturbation,
             dc_exp: settings.reg_jacobian_perturbation_exponent,
+            unperturbed_period: settings.reg_unperturbed_trial_period.max(1),
         },
     };
     let solution = if setup.free.is_empty() {

@@ -740,19 +740,22 @@ fn waechter_biegler_example_from_a_feasible_side_start_converges() {
 
 #[test]
 fn restoration_returns_to_the_main_phase() {
-    // Path-dependent regression test: with the default settings HS012
-    // (and HS027 with monotone mu) takes a restoration step and then
-    // converges, which exercises the return to the original filter with
-    // least-squares multipliers. If a change of the algorithm alters the
-    // path, pick another case that still enters restoration.
+    // Path-dependent regression test: HS012 with adaptive mu, and HS027
+    // with monotone mu and the unperturbed matrix tried every iteration
+    // (IPOPT's rule), take a restoration step and then converge, which
+    // exercises the return to the original filter with least-squares
+    // multipliers. If a change of the algorithm alters the path, pick
+    // another case that still enters restoration (`cargo run --release -p
+    // apex-nlp --example hs_all` lists them).
     let cases = [
-        (12, apex_nlp::MuStrategy::Adaptive),
-        (27, apex_nlp::MuStrategy::Monotone),
+        (12, apex_nlp::MuStrategy::Adaptive, 2),
+        (27, apex_nlp::MuStrategy::Monotone, 1),
     ];
-    for (number, strategy) in cases {
+    for (number, strategy, period) in cases {
         let p = apex_testproblems::hs::problem(number).expect("HS problem");
         let mut s = settings();
         s.mu_strategy = strategy;
+        s.reg_unperturbed_trial_period = period;
         let sol = solve(&p, &s).expect("setup");
         assert_eq!(sol.status, Status::Converged, "HS{number:03}");
         assert!(

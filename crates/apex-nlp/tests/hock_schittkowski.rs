@@ -28,7 +28,6 @@ const KNOWN_FAILURES_ADAPTIVE: &[(u32, &str)] = &[
          inflection point (zero curvature) along the active constraint x3^2 = x1^2 + x2^2",
     ),
     (57, ESCAPE_57),
-    (97, "converges to the local minimum f = 4.07124"),
     (108, "converges to another local minimum, f = -0.674981"),
 ];
 
@@ -57,7 +56,11 @@ const KNOWN_FAILURES: &[(u32, &str)] = &[
          converges to t = 1 (f = 6.66667) instead of t = 0",
     ),
     (57, ESCAPE_57),
-    (97, "converges to the local minimum f = 4.07124"),
+    (
+        98,
+        "converges to the local minimum f = 4.07124 of HS097/98 (HS097 itself reaches \
+         f* = 3.13581; which of the two does is decided by rounding-level path differences)",
+    ),
     (108, "converges to another local minimum, f = -0.674981"),
 ];
 
@@ -161,4 +164,22 @@ fn hock_schittkowski_ipopt_second_order_correction_rule() {
     let mut settings = Settings::default();
     settings.ls_soc_on_accept = false;
     check("IPOPT's SOC rule", &settings, KNOWN_FAILURES);
+}
+
+#[test]
+fn a_loose_tolerance_ends_converged_not_stalled() {
+    // With `tol = 1e-2` the monotone rule must still take `mu` below the
+    // absolute complementarity tolerance (1e-4); a floor of `tol / 10`
+    // stalled at `mu = 1e-3` and ended in a numerical error or a failed
+    // restoration on every problem with active bounds.
+    let mut settings = Settings::default();
+    settings.tol = 1e-2;
+    let outcomes = run_all(&settings);
+    let stalled: Vec<String> = outcomes
+        .iter()
+        .filter(|o| !KNOWN_FAILURES.iter().any(|(n, _)| *n == o.number))
+        .filter(|o| !o.status.is_converged())
+        .map(|o| format!("HS{:03}: {:?}", o.number, o.status))
+        .collect();
+    assert!(stalled.is_empty(), "{}", stalled.join("\n"));
 }

@@ -85,6 +85,14 @@ pub struct HomotopyOptions {
     pub warm_mu_init: f64,
     /// Carry constraint and bound multipliers between stages.
     pub carry_multipliers: bool,
+    /// Convergence tolerance of every stage but the last (`None`: the
+    /// settings' `tol`). An intermediate stage only supplies the next one's
+    /// starting point, which begins at `warm_mu_init`; solving it past the
+    /// barrier problem of that `mu` polishes a solution the next stage
+    /// moves away from. `10 * warm_mu_init` stops it once that barrier
+    /// problem is solved (its barrier error test is `kappa_eps mu`, with
+    /// `kappa_eps = 10`, and `mu` does not drop below `tol / 10`).
+    pub intermediate_tol: Option<f64>,
 }
 
 impl Default for HomotopyOptions {
@@ -94,6 +102,7 @@ impl Default for HomotopyOptions {
             settings: Settings::default(),
             warm_mu_init: 1e-4,
             carry_multipliers: true,
+            intermediate_tol: Some(1e-3),
         }
     }
 }
@@ -160,7 +169,11 @@ pub fn solve_homotopy(
     for (i, stage) in stages.iter().enumerate() {
         let clock = Instant::now();
         let mut problem = stage_problem(stage, mesh, options.scheme, &samples)?;
+        let last = i + 1 == stages.len();
         let mut settings = options.settings.clone();
+        if let (false, Some(tol)) = (last, options.intermediate_tol) {
+            settings.tol = settings.tol.max(tol);
+        }
         let carried = match &previous {
             Some((prev_problem, prev_solution)) => {
                 Some(prev_problem.named_multipliers(&apex_nlp::Multipliers {
@@ -189,7 +202,6 @@ pub fn solve_homotopy(
             time_s: clock.elapsed().as_secs_f64(),
             lap_time_s: converged.then_some(trajectory.lap_time),
         });
-        let last = i + 1 == stages.len();
         if last || !converged {
             return Ok(LapSolution {
                 problem,

@@ -18,6 +18,9 @@ pub(crate) struct PerturbParams {
     pub dc_bar: f64,
     /// `kappa_c`.
     pub dc_exp: f64,
+    /// Try the unperturbed matrix every this many iterations while the
+    /// last step needed `delta_w > 0` (`1`: always, Algorithm IC).
+    pub unperturbed_period: u32,
 }
 
 /// `kappa_w^-`, `kappa_w^+`, `bar kappa_w^+` of Algorithm IC.
@@ -29,7 +32,9 @@ const KAPPA_PLUS_BAR: f64 = 100.0;
 // apex does not: on the lap-time problems that kept `delta_w ~ 1e-3` on in
 // the end game, where the unperturbed matrix has the right inertia, and cost
 // 15-20% more iterations (st-ce on Mugello: 238 iterations ending Acceptable
-// instead of 201 Converged).
+// instead of 201 Converged). Instead, after a perturbed step the unperturbed
+// matrix is tried only every `unperturbed_period`-th iteration (the setting
+// `reg_unperturbed_trial_period`), and every iteration again once it passes.
 
 /// State carried across iterations.
 #[derive(Clone, Debug)]
@@ -37,6 +42,10 @@ pub(crate) struct Perturbation {
     p: PerturbParams,
     /// `delta_w^last`.
     pub dw_last: f64,
+    /// The last accepted factorisation had `delta_w = 0` (or none yet).
+    last_unperturbed: bool,
+    /// Iterations since the unperturbed matrix was last tried.
+    since_unperturbed: u32,
 }
 
 /// Next trial, or give up.
@@ -44,11 +53,27 @@ pub(crate) type Trial = Option<(f64, f64)>;
 
 impl Perturbation {
     pub fn new(p: PerturbParams) -> Self {
-        Self { p, dw_last: 0.0 }
+        Self {
+            p,
+            dw_last: 0.0,
+            last_unperturbed: true,
+            since_unperturbed: 0,
+        }
     }
 
-    /// `(delta_w, delta_c)` for the first factorisation of a new matrix (IC-1).
+    /// `(delta_w, delta_c)` for the first factorisation of a new matrix:
+    /// unperturbed (IC-1), or, while the previous steps needed a
+    /// perturbation and the period has not elapsed, `kappa_w^- delta_w^last`
+    /// (IC-4 without the unperturbed attempt before it).
     pub fn first_trial(&mut self) -> (f64, f64) {
+        self.since_unperturbed += 1;
+        if !self.last_unperturbed
+            && self.dw_last > 0.0
+            && self.since_unperturbed < self.p.unperturbed_period
+        {
+            return ((KAPPA_MINUS * self.dw_last).max(self.p.min), 0.0);
+        }
+        self.since_unperturbed = 0;
         (0.0, 0.0)
     }
 
@@ -85,6 +110,7 @@ impl Perturbation {
 
     /// The factorisation with `dw` is used for the step.
     pub fn accept(&mut self, dw: f64) {
+        self.last_unperturbed = dw == 0.0;
         if dw > 0.0 {
             self.dw_last = dw;
         }
@@ -104,6 +130,7 @@ mod tests {
             max: 1e20,
             dc_bar: 1e-8,
             dc_exp: 0.25,
+            unperturbed_period: 1,
         }
     }
 
@@ -164,5 +191,52 @@ mod tests {
             let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
             p.accept(dw);
         }
+    }
+
+    #[test]
+    fn with_a_period_the_unperturbed_trial_is_skipped_between_probes() {
+        let mut p = Perturbation::new(PerturbParams {
+            unperturbed_period: 3,
+            ..params()
+        });
+        // iteration 1: unperturbed fails, 1e-4 accepted
+        let (dw, dc) = p.first_trial();
+        assert_eq!(dw, 0.0);
+        let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
+        p.accept(dw);
+        // iterations 2 and 3 start at dw_last / 3
+        let mut firsts = Vec::new();
+        for _ in 0..2 {
+            let (dw, _) = p.first_trial();
+            firsts.push(dw);
+            p.accept(dw);
+        }
+        assert!((firsts[0] - 1e-4 / 3.0).abs() < 1e-18, "{firsts:?}");
+        assert!((firsts[1] - 1e-4 / 9.0).abs() < 1e-18, "{firsts:?}");
+        // iteration 4 probes the unperturbed matrix again and accepts it
+        let (dw, _) = p.first_trial();
+        assert_eq!(dw, 0.0);
+        p.accept(dw);
+        // ... which is then tried every iteration
+        for _ in 0..5 {
+            let (dw, _) = p.first_trial();
+            assert_eq!(dw, 0.0);
+            p.accept(dw);
+        }
+    }
+
+    #[test]
+    fn a_failed_skip_trial_grows_as_after_a_failed_retry() {
+        let mut p = Perturbation::new(PerturbParams {
+            unperturbed_period: 10,
+            ..params()
+        });
+        let (dw, dc) = p.first_trial();
+        let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
+        p.accept(dw);
+        let (dw, dc) = p.first_trial();
+        assert!((dw - 1e-4 / 3.0).abs() < 1e-18);
+        let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
+        assert!((dw - 8e-4 / 3.0).abs() < 1e-18, "{dw}");
     }
 }
