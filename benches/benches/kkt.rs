@@ -211,6 +211,33 @@ fn describe(name: &str, m: &SymmetricTriplets) {
     }
 }
 
+/// `factor/{backend}` and `solve/{backend}` of one matrix (the solver
+/// already holds its values and a valid factorisation).
+fn factor_and_solve<S: LdlSolver>(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    backend: &str,
+    name: &str,
+    solver: &mut S,
+    x: &[f64],
+) {
+    group.bench_with_input(
+        BenchmarkId::new(format!("factor/{backend}"), name),
+        &(),
+        |b, _| b.iter(|| solver.factor().expect("factor")),
+    );
+    let mut rhs = x.to_vec();
+    group.bench_with_input(
+        BenchmarkId::new(format!("solve/{backend}"), name),
+        &(),
+        |b, _| {
+            b.iter(|| {
+                rhs.copy_from_slice(x);
+                solver.solve_in_place(&mut rhs)
+            })
+        },
+    );
+}
+
 fn bench(c: &mut Criterion) {
     let mats = matrices();
     let mut group = c.benchmark_group("kkt");
@@ -225,16 +252,7 @@ fn bench(c: &mut Criterion) {
             FaerLdl::new(m.dim, &m.entries, FactorMode::Auto, 1).expect("faer symbolic");
         load(&mut faer, &slot, m);
         let ref_inertia = faer.factor().expect("faer factor");
-        group.bench_with_input(BenchmarkId::new("factor/faer", name), &(), |b, _| {
-            b.iter(|| faer.factor().expect("factor"))
-        });
-        let mut rhs = x.clone();
-        group.bench_with_input(BenchmarkId::new("solve/faer", name), &(), |b, _| {
-            b.iter(|| {
-                rhs.copy_from_slice(&x);
-                faer.solve_in_place(&mut rhs)
-            })
-        });
+        factor_and_solve(&mut group, "faer", name, &mut faer, &x);
         let (mut mf, slot) = Multifrontal::new(
             m.dim,
             &m.entries,
@@ -247,16 +265,7 @@ fn bench(c: &mut Criterion) {
         if inertia != ref_inertia {
             eprintln!("{name}: inertia {inertia:?} differs from faer's {ref_inertia:?}");
         }
-        group.bench_with_input(BenchmarkId::new("factor/mf", name), &(), |b, _| {
-            b.iter(|| mf.factor().expect("factor"))
-        });
-        let mut rhs = x.clone();
-        group.bench_with_input(BenchmarkId::new("solve/mf", name), &(), |b, _| {
-            b.iter(|| {
-                rhs.copy_from_slice(&x);
-                mf.solve_in_place(&mut rhs)
-            })
-        });
+        factor_and_solve(&mut group, "mf", name, &mut mf, &x);
         let (mut amd, slot) =
             Multifrontal::new(m.dim, &m.entries, OrderingKind::Amd, Relaxation::default())
                 .expect("mf symbolic");

@@ -286,19 +286,11 @@ impl Phase {
     /// `E_mu` for barrier parameter `mu` (uses the slacks of the last
     /// [`Phase::residuals`] call).
     pub fn e_mu(&self, r: &Residuals, mu: f64) -> f64 {
-        let mut c: f64 = 0.0;
-        for (s, z) in self
-            .s_lo
-            .iter()
-            .zip(&self.it.zl)
-            .chain(self.s_up.iter().zip(&self.it.zu))
-        {
-            c = c.max((s * z - mu).abs());
-        }
-        (r.inf_du / r.s_d).max(r.inf_pr).max(c / r.s_c)
+        let (du, pr, co) = self.e_mu_parts(r, mu);
+        du.max(pr).max(co)
     }
 
-    /// The three terms of [`Phase::e_mu`] (dual, primal, complementarity), for diagnostics.
+    /// The three terms of [`Phase::e_mu`] (dual, primal, complementarity).
     pub fn e_mu_parts(&self, r: &Residuals, mu: f64) -> (f64, f64, f64) {
         let mut c: f64 = 0.0;
         for (s, z) in self

@@ -2,9 +2,12 @@
 //! stopped once the barrier problem the next stage starts from is solved,
 //! and the last stage still meets the full tolerance and finds the same lap.
 
-use apex_model::{Car, ModelChoice, PointMass, VehicleModel, qss_lap};
+mod pm_lap;
+
+use apex_model::{Car, ModelChoice, PointMass, VehicleModel};
 use apex_nlp::Status;
-use apex_ocp::{HomotopyOptions, LapSolution, Mesh, Samples, Scheme, Stage, solve_homotopy};
+use apex_ocp::{HomotopyOptions, LapSolution, Mesh, Scheme, Stage};
+use pm_lap::solve_from_qss;
 use std::sync::Arc;
 
 /// The shipped handling circuit, point mass then single track with the
@@ -18,11 +21,6 @@ fn solve(intermediate_tol: Option<f64>) -> LapSolution {
     let mesh = Mesh::from_track(&track, 10.0).unwrap();
     let car = Car::default();
     let pm = PointMass::new(&car).unwrap();
-    let kappa: Vec<f64> = (0..mesh.intervals())
-        .map(|k| mesh.road_node(k).kappa)
-        .collect();
-    let qss = qss_lap(&pm, &kappa, mesh.step(0)).unwrap();
-    let start = Samples::from_kinematics(mesh.length(), mesh.nodes().to_vec(), qss.kinematics());
     let st_ce = ModelChoice::parse("st-ce").unwrap().build(&car).unwrap();
     let stages = [
         Stage {
@@ -39,16 +37,7 @@ fn solve(intermediate_tol: Option<f64>) -> LapSolution {
         intermediate_tol,
         ..HomotopyOptions::default()
     };
-    let lap = solve_homotopy(
-        &mesh,
-        start,
-        None,
-        vec![],
-        &stages,
-        &options,
-        &mut apex_nlp::NoObserver,
-    )
-    .unwrap();
+    let lap = solve_from_qss(&mesh, &stages, &options);
     assert!(lap.converged(), "{:?}", lap.solution.status);
     lap
 }

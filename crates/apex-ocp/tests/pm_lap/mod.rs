@@ -1,21 +1,38 @@
-//! The point-mass lap the circle and smoothness tests solve: quasi-steady
-//! start on the centreline, one point-mass stage, default solver settings.
+//! Lap solves the integration tests share: a homotopy from the point-mass
+//! quasi-steady-state lap on the centreline (as `apex solve` starts), and
+//! the point-mass lap the circle and smoothness tests solve.
 
 use apex_model::{Car, PointMass, VehicleModel, qss_lap};
 use apex_nlp::Settings;
 use apex_ocp::{HomotopyOptions, LapSolution, Mesh, Samples, Scheme, Stage, solve_homotopy};
 use std::sync::Arc;
 
-/// Solves the default car's point mass on `track` at ds = 5 m with `scheme`;
-/// panics unless it converges.
-pub fn solve_point_mass(track: &apex_track::Track, scheme: Scheme) -> LapSolution {
-    let mesh = Mesh::from_track(track, 5.0).unwrap();
+/// Runs `stages` on `mesh` from the default car's quasi-steady-state lap.
+pub fn solve_from_qss(mesh: &Mesh, stages: &[Stage], options: &HomotopyOptions) -> LapSolution {
     let pm = PointMass::new(&Car::default()).unwrap();
     let kappa: Vec<f64> = (0..mesh.intervals())
         .map(|k| mesh.road_node(k).kappa)
         .collect();
     let qss = qss_lap(&pm, &kappa, mesh.step(0)).unwrap();
     let start = Samples::from_kinematics(mesh.length(), mesh.nodes().to_vec(), qss.kinematics());
+    solve_homotopy(
+        mesh,
+        start,
+        None,
+        vec![],
+        stages,
+        options,
+        &mut apex_nlp::NoObserver,
+    )
+    .unwrap()
+}
+
+/// Solves the default car's point mass on `track` at ds = 5 m with `scheme`;
+/// panics unless it converges.
+#[allow(dead_code)] // not every test binary that includes this module uses it
+pub fn solve_point_mass(track: &apex_track::Track, scheme: Scheme) -> LapSolution {
+    let mesh = Mesh::from_track(track, 5.0).unwrap();
+    let pm = PointMass::new(&Car::default()).unwrap();
     let stages = [Stage {
         name: "pm".into(),
         model: Arc::new(pm) as Arc<dyn VehicleModel>,
@@ -27,16 +44,7 @@ pub fn solve_point_mass(track: &apex_track::Track, scheme: Scheme) -> LapSolutio
         settings,
         ..HomotopyOptions::default()
     };
-    let lap = solve_homotopy(
-        &mesh,
-        start,
-        None,
-        vec![],
-        &stages,
-        &options,
-        &mut apex_nlp::NoObserver,
-    )
-    .unwrap();
+    let lap = solve_from_qss(&mesh, &stages, &options);
     assert!(lap.converged(), "{scheme}: {:?}", lap.solution.status);
     lap
 }
