@@ -3,6 +3,10 @@
 //! Exit codes: 0 success; 1 the solve or run did not converge (results are
 //! reported as such); 2 bad input (file, manifest, option).
 
+// The doc comments of the command-line arguments are clap's `--help` text,
+// written for the terminal (`[m]`, `<experiment name>`), not as rustdoc.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+
 mod commands;
 
 use clap::{Parser, Subcommand};

@@ -15,9 +15,9 @@ pub const MAX_SPEED_MPS: f64 = 100.0;
 pub const MAX_LATERAL_SPEED_MPS: f64 = 15.0;
 /// Generous: `|Omega|` [rad/s] (a 10 m hairpin at 10 m/s is 1 rad/s).
 pub const MAX_YAW_RATE_RADPS: f64 = 5.0;
-/// Generous: `|alpha|` [rad] relative to the track tangent (57 degrees).
+/// Generous: `|alpha|` \[rad\] relative to the track tangent (57 degrees).
 pub const MAX_HEADING_RAD: f64 = 1.0;
-/// Generous: `|delta|` [rad] (29 degrees).
+/// Generous: `|delta|` \[rad\] (29 degrees).
 pub const MAX_STEER_RAD: f64 = 0.5;
 /// `|omega_delta| <= 1 rad/s` (spec section 7).
 pub const MAX_STEER_RATE_RADPS: f64 = 1.0;

@@ -14,7 +14,7 @@
 use crate::scalar::Scalar;
 
 /// `t' = dt/ds` [s/m] for longitudinal and lateral speeds `u`, `v` [m/s],
-/// offset `n` [m], heading `alpha` [rad] and curvature `kappa` [1/m].
+/// offset `n` \[m\], heading `alpha` \[rad\] and curvature `kappa` [1/m].
 #[inline]
 pub fn time_per_metre<S: Scalar>(u: S, v: S, n: S, alpha: S, kappa: f64) -> S {
     let (sin, cos) = alpha.sin_cos();

@@ -58,7 +58,7 @@ pub struct PointMass {
     pub drag_factor_kgpm: f64,
     /// Wheel power limit `P_w,max` [W].
     pub max_power_w: f64,
-    /// Vehicle width [m] (track limits).
+    /// Vehicle width \[m\] (track limits).
     pub width_m: f64,
     /// Running-cost weight [-].
     pub regularisation: f64,

@@ -29,20 +29,20 @@ use crate::vehicle::Kinematics;
 /// The result of [`qss_lap`], one entry per node of the uniform grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct QssLap {
-    /// Grid step `ds` [m].
+    /// Grid step `ds` \[m\].
     pub ds: f64,
     /// Curvature of the line [1/m].
     pub kappa: Vec<f64>,
     /// Speed `u` [m/s].
     pub speed: Vec<f64>,
-    /// Time at the node [s], `t[0] = 0`.
+    /// Time at the node \[s\], `t[0] = 0`.
     pub time: Vec<f64>,
     /// Longitudinal acceleration `u du/ds` [m/s^2] (central difference of
     /// `u^2`, clipped to the node's friction ellipse and power limit).
     pub ax: Vec<f64>,
     /// Lateral acceleration `u^2 kappa` [m/s^2].
     pub ay: Vec<f64>,
-    /// Lap time [s] (the trapezoid of `1/u` over the closed lap).
+    /// Lap time \[s\] (the trapezoid of `1/u` over the closed lap).
     pub lap_time: f64,
 }
 
@@ -123,7 +123,7 @@ fn periodic_pass(
 
 /// Quasi-steady-state lap of `pm` on a closed line with curvature `kappa`
 /// [1/m] given at the nodes `s_i = i ds` of a uniform periodic grid (the
-/// node after the last is the first), grid step `ds` [m].
+/// node after the last is the first), grid step `ds` \[m\].
 pub fn qss_lap(pm: &PointMass, kappa: &[f64], ds: f64) -> Result<QssLap, ModelError> {
     let n = kappa.len();
     if n < 3 {

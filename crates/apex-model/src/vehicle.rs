@@ -32,9 +32,9 @@
 pub struct RoadPoint {
     /// Signed curvature `kappa` [1/m] of the reference line, positive for a left turn.
     pub kappa: f64,
-    /// Distance from the reference line to the left border [m].
+    /// Distance from the reference line to the left border \[m\].
     pub w_left: f64,
-    /// Distance from the reference line to the right border [m].
+    /// Distance from the reference line to the right border \[m\].
     pub w_right: f64,
 }
 
@@ -70,7 +70,7 @@ pub struct PathConstraint {
 /// warm-start one model from the solution of another (homotopy).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Kinematics {
-    /// Time `t` [s].
+    /// Time `t` \[s\].
     pub t: f64,
     /// Longitudinal speed `u` [m/s] (point mass: speed).
     pub u: f64,
@@ -78,9 +78,9 @@ pub struct Kinematics {
     pub v: f64,
     /// Yaw rate `Omega` [rad/s].
     pub yaw_rate: f64,
-    /// Lateral offset `n` [m], positive left.
+    /// Lateral offset `n` \[m\], positive left.
     pub n: f64,
-    /// Heading relative to the track tangent `alpha` [rad].
+    /// Heading relative to the track tangent `alpha` \[rad\].
     pub alpha: f64,
     /// Longitudinal acceleration (time domain) [m/s^2].
     pub ax: f64,

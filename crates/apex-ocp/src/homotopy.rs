@@ -5,7 +5,10 @@
 //! the previous stage's solution ([`Samples`]: kinematics mapped by the new
 //! model's [`guess`](apex_model::VehicleModel::guess), same-named states and
 //! controls copied) and, with the multipliers of rows and bounds that exist
-//! in both problems, warm-starts the interior-point solver. The driver owns
+//! in both problems, warm-starts the interior-point solver at a small
+//! barrier parameter. Stages before the last only need to reach that
+//! barrier parameter ([`HomotopyOptions::intermediate_tol`]); the last is
+//! solved to the full tolerance. The driver owns
 //! the loop the way argmin's executor does: every stage is timed, observed
 //! and reported the same way, and the first stage that does not converge
 //! stops the run with its status.
@@ -51,9 +54,9 @@ pub struct StageReport {
     pub converged: bool,
     /// Interior-point iterations.
     pub iterations: u32,
-    /// Wall time of the stage [s] (problem set-up and solve).
+    /// Wall time of the stage \[s\] (problem set-up and solve).
     pub time_s: f64,
-    /// Lap time of the stage's solution [s], if it converged.
+    /// Lap time of the stage's solution \[s\], if it converged.
     pub lap_time_s: Option<f64>,
 }
 

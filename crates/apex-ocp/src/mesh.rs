@@ -22,11 +22,11 @@ pub struct Mesh {
 /// Position and heading of the reference line at a node (for output only).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Frame {
-    /// East coordinate [m].
+    /// East coordinate \[m\].
     pub x: f64,
-    /// North coordinate [m].
+    /// North coordinate \[m\].
     pub y: f64,
-    /// Heading of the tangent, counter-clockwise from east [rad].
+    /// Heading of the tangent, counter-clockwise from east \[rad\].
     pub heading: f64,
 }
 
@@ -151,7 +151,7 @@ impl Mesh {
         }
     }
 
-    /// Lap length `L` [m].
+    /// Lap length `L` \[m\].
     pub fn length(&self) -> f64 {
         self.length
     }
@@ -161,17 +161,17 @@ impl Mesh {
         self.s.len()
     }
 
-    /// Arc length of node `k` [m].
+    /// Arc length of node `k` \[m\].
     pub fn s(&self, k: usize) -> f64 {
         self.s[k]
     }
 
-    /// All node positions [m].
+    /// All node positions \[m\].
     pub fn nodes(&self) -> &[f64] {
         &self.s
     }
 
-    /// Length of interval `k` (from node `k` to node `k+1`, wrapping) [m].
+    /// Length of interval `k` (from node `k` to node `k+1`, wrapping) \[m\].
     pub fn step(&self, k: usize) -> f64 {
         Self::step_of(&self.s, self.length, k)
     }

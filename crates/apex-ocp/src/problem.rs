@@ -656,7 +656,7 @@ impl LapProblem {
         self.tables.node_point[k]
     }
 
-    /// Quadrature of interval `k`: (point, weight [m]).
+    /// Quadrature of interval `k`: (point, weight \[m\]).
     pub fn interval_quadrature(&self, k: usize) -> &[(usize, f64)] {
         &self.tables.quadrature[k]
     }

@@ -100,7 +100,7 @@ pub(crate) type Term = (usize, f64);
 /// One evaluation point of the model.
 #[derive(Clone, Debug)]
 pub(crate) struct Point {
-    /// Arc length of the point [m].
+    /// Arc length of the point \[m\].
     pub s: f64,
     /// Track data at the point.
     pub road: RoadPoint,
@@ -152,7 +152,7 @@ pub(crate) struct Tables {
     pub n_vars: usize,
     pub points: Vec<Point>,
     pub defects: Vec<Defect>,
-    /// Per interval: the quadrature (point, weight [m]) of `int_{s_k}^{s_{k+1}} q ds`.
+    /// Per interval: the quadrature (point, weight \[m\]) of `int_{s_k}^{s_{k+1}} q ds`.
     pub quadrature: Vec<Vec<(usize, f64)>>,
     /// Per node: the point that represents the node in the output.
     pub node_point: Vec<usize>,

@@ -12,11 +12,11 @@ use std::io::{self, Write};
 /// Node-by-node signals of one lap.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
-    /// Lap length `L` [m].
+    /// Lap length `L` \[m\].
     pub length: f64,
-    /// Lap time `T = t(L)` [s].
+    /// Lap time `T = t(L)` \[s\].
     pub lap_time: f64,
-    /// Objective `J = T + int l ds` [s].
+    /// Objective `J = T + int l ds` \[s\].
     pub objective: f64,
     /// Column names (`s_m`, `t_s`, ... as in `spec/outputs.md`).
     pub names: Vec<String>,

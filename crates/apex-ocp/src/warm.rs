@@ -76,7 +76,7 @@ impl Samples {
         }
     }
 
-    /// Lap length [m].
+    /// Lap length \[m\].
     pub fn length(&self) -> f64 {
         self.length
     }

@@ -138,7 +138,7 @@ pub struct Case {
     pub model: ModelChoice,
     /// Battery enabled (always `false` for the point mass).
     pub battery: bool,
-    /// Mesh step [m].
+    /// Mesh step \[m\].
     pub ds_m: f64,
     /// Collocation scheme name, as accepted by [`apex_ocp::Scheme`]'s
     /// `FromStr` (`trapezoidal`, `hermite-simpson`).
@@ -230,9 +230,9 @@ pub struct StageOutcome {
     pub status: Status,
     /// Solver iterations of the stage.
     pub iterations: u32,
-    /// Wall time of the stage [s].
+    /// Wall time of the stage \[s\].
     pub time_s: f64,
-    /// Lap time of the stage's solution [s], if it converged.
+    /// Lap time of the stage's solution \[s\], if it converged.
     pub lap_time_s: Option<f64>,
 }
 
@@ -246,14 +246,14 @@ pub type WarmStart = Arc<dyn Any + Send + Sync>;
 pub struct CaseOutcome {
     /// How the solve ended.
     pub status: Status,
-    /// Lap time `t(L)` [s]; `None` unless converged (the workbench clears it
+    /// Lap time `t(L)` \[s\]; `None` unless converged (the workbench clears it
     /// otherwise).
     pub lap_time_s: Option<f64>,
-    /// Objective `J = t(L) + int l ds` [s], when a point was reached.
+    /// Objective `J = t(L) + int l ds` \[s\], when a point was reached.
     pub objective: Option<f64>,
     /// Total solver iterations over all stages.
     pub iterations: u32,
-    /// Wall time of the solve [s], file I/O excluded.
+    /// Wall time of the solve \[s\], file I/O excluded.
     pub solve_time_s: f64,
     /// Mesh nodes.
     pub n_nodes: usize,

@@ -47,7 +47,7 @@ pub struct RunReport {
     pub outcomes: Vec<CaseOutcome>,
     /// Whether each case got its reference's outcome as a warm start.
     pub warm_started: Vec<bool>,
-    /// Wall time of all the solves [s].
+    /// Wall time of all the solves \[s\].
     pub wall_time_s: f64,
     /// Worker threads used.
     pub threads: usize,
@@ -56,7 +56,7 @@ pub struct RunReport {
 }
 
 impl RunReport {
-    /// Sum of the solve times of the cases actually solved [s].
+    /// Sum of the solve times of the cases actually solved \[s\].
     pub fn case_time_sum_s(&self, study: &Study) -> f64 {
         self.outcomes
             .iter()

@@ -161,7 +161,7 @@ impl FakeRunner {
         Ok(car)
     }
 
-    /// The analytic lap time of a case [s] (module docs), or why it has none.
+    /// The analytic lap time of a case \[s\] (module docs), or why it has none.
     pub fn lap_time(&self, case: &Case) -> Result<f64, String> {
         let car = self.car(case).map_err(|e| e.to_string())?;
         let p = Params::of(&car);
@@ -239,7 +239,7 @@ impl Params {
     }
 }
 
-/// Perimeter of the fake's ellipse [m] (dense polygon).
+/// Perimeter of the fake's ellipse \[m\] (dense polygon).
 fn ellipse_length() -> f64 {
     arc_table().last().copied().unwrap_or(0.0)
 }

@@ -15,7 +15,7 @@ use crate::case::Case;
 pub trait IterationSink: Send {
     /// One solver iteration: named scalars (objective, primal and dual
     /// infeasibility, barrier parameter, step sizes ...), the car's path on
-    /// the track map `[x, y]` [m] and the speed profile `(s [m], u [m/s])`.
+    /// the track map `[x, y]` \[m\] and the speed profile `(s \[m\], u [m/s])`.
     /// Either slice may be empty when the iterate has no meaningful path.
     fn log_iteration(
         &mut self,

@@ -78,7 +78,7 @@ pub struct Ensemble {
 pub struct Published {
     /// Where the values come from (citation).
     pub source: String,
-    /// Published lap time [s] by case name.
+    /// Published lap time \[s\] by case name.
     pub lap_time_s: std::collections::BTreeMap<String, f64>,
 }
 

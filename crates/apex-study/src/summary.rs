@@ -36,9 +36,9 @@ pub struct Summary {
     pub baseline: String,
     /// Worker threads.
     pub threads: usize,
-    /// Wall time of the solves [s].
+    /// Wall time of the solves \[s\].
     pub wall_time_s: f64,
-    /// Sum of the solve times of the cases actually solved [s].
+    /// Sum of the solve times of the cases actually solved \[s\].
     pub case_time_sum_s: f64,
     /// Parallel speed-up: `case_time_sum_s / wall_time_s`.
     pub speedup: f64,
@@ -105,7 +105,7 @@ pub struct CaseSummary {
     pub model: String,
     /// Battery enabled.
     pub battery: bool,
-    /// Mesh step [m].
+    /// Mesh step \[m\].
     pub ds_m: f64,
     /// Collocation scheme.
     pub scheme: String,
@@ -117,20 +117,20 @@ pub struct CaseSummary {
     pub status: String,
     /// Why it failed.
     pub reason: Option<String>,
-    /// Lap time [s] (converged cases only).
+    /// Lap time \[s\] (converged cases only).
     pub lap_time_s: Option<f64>,
-    /// Lap time minus the reference's [s].
+    /// Lap time minus the reference's \[s\].
     pub delta_s: Option<f64>,
-    /// Published lap time of this case [s], if the manifest gives one.
+    /// Published lap time of this case \[s\], if the manifest gives one.
     #[serde(default)]
     pub published_lap_time_s: Option<f64>,
     /// `delta_s` in percent of the reference's lap time.
     pub delta_pct: Option<f64>,
-    /// Objective [s].
+    /// Objective \[s\].
     pub objective: Option<f64>,
     /// Solver iterations.
     pub iterations: u32,
-    /// Solve wall time [s].
+    /// Solve wall time \[s\].
     pub solve_time_s: f64,
     /// Mesh nodes.
     pub n_nodes: usize,
@@ -168,13 +168,13 @@ pub struct EnsembleSummary {
     pub members: usize,
     /// Converged members.
     pub converged: usize,
-    /// Mean lap time [s].
+    /// Mean lap time \[s\].
     pub mean_lap_time_s: Option<f64>,
-    /// Sample standard deviation of the lap time [s].
+    /// Sample standard deviation of the lap time \[s\].
     pub sd_lap_time_s: Option<f64>,
-    /// Fastest lap [s].
+    /// Fastest lap \[s\].
     pub min_lap_time_s: Option<f64>,
-    /// Slowest lap [s].
+    /// Slowest lap \[s\].
     pub max_lap_time_s: Option<f64>,
 }
 

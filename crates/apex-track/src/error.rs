@@ -92,7 +92,7 @@ pub enum TrackError {
         line: usize,
         /// Column name.
         field: String,
-        /// The value [m].
+        /// The value \[m\].
         value: f64,
     },
 
@@ -119,9 +119,9 @@ pub enum TrackError {
         line: usize,
         /// Line of the point it repeats.
         previous_line: usize,
-        /// x [m].
+        /// x \[m\].
         x: f64,
-        /// y [m].
+        /// y \[m\].
         y: f64,
         /// Extra advice, e.g. for a repeated closing point.
         hint: &'static str,
@@ -140,9 +140,9 @@ pub enum TrackError {
         line: usize,
         /// Line of the first point.
         first_line: usize,
-        /// Distance between last and first point [m].
+        /// Distance between last and first point \[m\].
         gap: f64,
-        /// Median point spacing [m].
+        /// Median point spacing \[m\].
         spacing: f64,
     },
 
@@ -153,9 +153,9 @@ pub enum TrackError {
         file: String,
         /// Line of the row.
         line: usize,
-        /// Its s [m].
+        /// Its s \[m\].
         s: f64,
-        /// The previous row's s [m].
+        /// The previous row's s \[m\].
         previous: f64,
     },
 
@@ -166,7 +166,7 @@ pub enum TrackError {
         file: String,
         /// Line of the first row.
         line: usize,
-        /// Its s [m].
+        /// Its s \[m\].
         s: f64,
     },
 
@@ -180,9 +180,9 @@ pub enum TrackError {
         file: String,
         /// Line of the row.
         line: usize,
-        /// Its s [m].
+        /// Its s \[m\].
         s: f64,
-        /// Lap length L [m].
+        /// Lap length L \[m\].
         length: f64,
     },
 
@@ -200,7 +200,7 @@ pub enum TrackError {
         file: String,
         /// Line of the length.
         line: usize,
-        /// Value [m].
+        /// Value \[m\].
         length: f64,
     },
 
@@ -224,7 +224,7 @@ pub enum TrackError {
     HeadingChange {
         /// File label.
         file: String,
-        /// Integral of kappa over the lap [rad].
+        /// Integral of kappa over the lap \[rad\].
         total: f64,
         /// The same in degrees.
         degrees: f64,
@@ -238,9 +238,9 @@ pub enum TrackError {
     ClosureGap {
         /// File label.
         file: String,
-        /// Distance between end and start [m].
+        /// Distance between end and start \[m\].
         gap: f64,
-        /// Accepted maximum [m].
+        /// Accepted maximum \[m\].
         limit: f64,
         /// Accepted maximum as a percentage of L.
         percent: f64,

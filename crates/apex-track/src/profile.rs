@@ -17,24 +17,24 @@ use crate::quadrature::{displacement, heading};
 /// Nodes of a periodic piecewise-linear curvature profile.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProfileNode {
-    /// Arc length [m], `0 <= s < L`.
+    /// Arc length \[m\], `0 <= s < L`.
     pub s: f64,
     /// Signed curvature [1/m], positive for a left turn.
     pub kappa: f64,
-    /// Distance to the left border [m].
+    /// Distance to the left border \[m\].
     pub w_left: f64,
-    /// Distance to the right border [m].
+    /// Distance to the right border \[m\].
     pub w_right: f64,
 }
 
 /// Initial pose of a profile: where `s = 0` lies and where it points.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
-    /// x [m] (east).
+    /// x \[m\] (east).
     pub x: f64,
-    /// y [m] (north).
+    /// y \[m\] (north).
     pub y: f64,
-    /// Heading [rad], counter-clockwise from the x axis.
+    /// Heading \[rad\], counter-clockwise from the x axis.
     pub heading: f64,
 }
 
@@ -52,9 +52,9 @@ impl Pose {
 pub(crate) struct ProfileGeometry {
     nodes: Vec<ProfileNode>,
     length: f64,
-    /// Heading at each node, and at `s = L` (index `n`) [rad].
+    /// Heading at each node, and at `s = L` (index `n`) \[rad\].
     theta: Vec<f64>,
-    /// Position at each node and at `s = L` [m].
+    /// Position at each node and at `s = L` \[m\].
     x: Vec<f64>,
     y: Vec<f64>,
 }
@@ -96,12 +96,12 @@ impl ProfileGeometry {
         &self.nodes
     }
 
-    /// `heading(L) - heading(0)` [rad], exactly the trapezoid sum of kappa.
+    /// `heading(L) - heading(0)` \[rad\], exactly the trapezoid sum of kappa.
     pub(crate) fn total_heading_change(&self) -> f64 {
         self.theta[self.nodes.len()] - self.theta[0]
     }
 
-    /// Distance between the integrated end point and the start [m].
+    /// Distance between the integrated end point and the start \[m\].
     pub(crate) fn closure_gap(&self) -> f64 {
         let n = self.nodes.len();
         (self.x[n] - self.x[0]).hypot(self.y[n] - self.y[0])

@@ -27,7 +27,7 @@ const GL_W: [f64; 4] = [
     0.101_228_536_290_376_3,
 ];
 
-/// Largest heading change over one quadrature piece [rad].
+/// Largest heading change over one quadrature piece \[rad\].
 pub(crate) const MAX_PIECE_TURN: f64 = 0.1;
 
 /// `int_a^b f(u) du` by the 8-point Gauss-Legendre rule.
@@ -41,15 +41,15 @@ pub(crate) fn gauss8(a: f64, b: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
     sum * half
 }
 
-/// Heading at `u` of a piece starting with heading `theta0` [rad] and
+/// Heading at `u` of a piece starting with heading `theta0` \[rad\] and
 /// curvature `k0` [1/m], whose curvature changes at the rate `dk` [1/m^2].
 #[inline]
 pub(crate) fn heading(theta0: f64, k0: f64, dk: f64, u: f64) -> f64 {
     theta0 + u * (k0 + 0.5 * dk * u)
 }
 
-/// Displacement `(dx, dy)` [m] after arc length `d` [m] from a point with
-/// heading `theta0` [rad] and curvature `k0` [1/m], curvature rate `dk`
+/// Displacement `(dx, dy)` \[m\] after arc length `d` \[m\] from a point with
+/// heading `theta0` \[rad\] and curvature `k0` [1/m], curvature rate `dk`
 /// [1/m^2].
 pub(crate) fn displacement(theta0: f64, k0: f64, dk: f64, d: f64) -> (f64, f64) {
     if d == 0.0 {

@@ -3,12 +3,12 @@
 //! # Method
 //!
 //! `x(t)` and `y(t)` are fitted separately by periodic cubic smoothing
-//! splines ([`crate::spline`]) in the chord-length parameter `t` of the raw
+//! splines (`crate::spline`) in the chord-length parameter `t` of the raw
 //! polyline, with weights `w_i = (h_{i-1} + h_i) / 2` (the local spacing),
 //! so that the objective approximates the continuous
 //! `int (y - f)^2 dt + lambda int f''^2 dt` independently of the spacing.
 //! Its transfer function on a straight is `H(omega) = 1 / (1 + (omega ell)^4)`
-//! with the **smoothing length** `ell = lambda^(1/4)` [m]: features longer
+//! with the **smoothing length** `ell = lambda^(1/4)` \[m\]: features longer
 //! than `2 pi ell` pass, shorter ones are damped. The smooth curve is then
 //! re-parametrised by its own arc length (8-point Gauss-Legendre per
 //! interval for the arc-length table, Newton for its inverse), and the
@@ -35,7 +35,7 @@
 //! `kappa_i`, the jitter `j_i = kappa_i - (kappa_{i-1} + kappa_{i+1}) / 2` is a
 //! fourth difference of the normal offsets with coefficients
 //! `(-1/2, 2, -3, 2, -1/2) / h^2`, so `sigma = rms(j) h^2 / sqrt(17.5)`; the
-//! rms leaves out the largest 1 % of `|j|` (see [`estimate_point_noise`]).
+//! rms leaves out the largest 1 % of `|j|` (see `estimate_point_noise`).
 //! Measured (`tests/io_centerline.rs`): the TUMFTM files get `sigma` of
 //! 3-7 mm and `ell` of 3.5-4.7 m (the Indianapolis oval 0.1 mm and 0.9 m);
 //! the already smooth fastest-lap Mugello centreline 0.9 mm and 2.1 m; the
@@ -60,9 +60,9 @@ use std::f64::consts::PI;
 
 /// Curvature noise the automatic smoothing aims for [1/m].
 pub const TARGET_KAPPA_NOISE: f64 = 1e-4;
-/// Smallest automatic smoothing length [m].
+/// Smallest automatic smoothing length \[m\].
 pub const MIN_LENGTH_SCALE: f64 = 0.2;
-/// Largest automatic smoothing length [m] (the README's Monza figures show
+/// Largest automatic smoothing length \[m\] (the README's Monza figures show
 /// that Gaussian smoothing beyond ~5 m visibly lowers chicane curvature).
 pub const MAX_LENGTH_SCALE: f64 = 8.0;
 
@@ -73,9 +73,9 @@ pub enum Smoothing {
     /// Estimate the point noise from the data and choose the length scale
     /// from it (the default; see the module documentation).
     Auto,
-    /// Take this point noise standard deviation [m] instead of estimating it.
+    /// Take this point noise standard deviation \[m\] instead of estimating it.
     PointNoise(f64),
-    /// Use this smoothing length `ell` [m] (`lambda = ell^4`); 0 interpolates.
+    /// Use this smoothing length `ell` \[m\] (`lambda = ell^4`); 0 interpolates.
     LengthScale(f64),
 }
 
@@ -101,23 +101,23 @@ impl Default for CenterlineOptions {
 /// What the smoothing did (shown by `apex track info`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SmoothingReport {
-    /// Smoothing length `ell` [m].
+    /// Smoothing length `ell` \[m\].
     pub length_scale: f64,
     /// Penalty weight `lambda = ell^4` [m^4].
     pub lambda: f64,
-    /// Point noise used to choose `ell` [m] (estimated or given); `None` when
+    /// Point noise used to choose `ell` \[m\] (estimated or given); `None` when
     /// `ell` was given directly.
     pub point_noise: Option<f64>,
     /// Whether `point_noise` was estimated from the data.
     pub noise_estimated: bool,
-    /// Median spacing of the raw points [m].
+    /// Median spacing of the raw points \[m\].
     pub median_spacing: f64,
     /// Predicted curvature noise after smoothing [1/m] (formula of the module
     /// documentation; `None` without a noise figure).
     pub predicted_kappa_noise: Option<f64>,
-    /// Rms lateral distance of the raw points from the smooth line [m].
+    /// Rms lateral distance of the raw points from the smooth line \[m\].
     pub residual_rms: f64,
-    /// Largest lateral distance of a raw point from the smooth line [m].
+    /// Largest lateral distance of a raw point from the smooth line \[m\].
     pub residual_max: f64,
 }
 
@@ -171,7 +171,7 @@ pub const NOISE_TRIM: f64 = 0.01;
 /// trimmed rms by it makes the estimate unbiased for Gaussian noise.
 const TRIMMED_RMS_GAUSS: f64 = 0.961_686;
 
-/// Point-noise estimate [m] of a closed polyline (module docs): the rms of
+/// Point-noise estimate \[m\] of a closed polyline (module docs): the rms of
 /// the curvature jitter without its largest [`NOISE_TRIM`] share.
 ///
 /// Why trimmed, neither plain nor median: the plain rms is dominated by a
@@ -218,13 +218,13 @@ pub(crate) fn median(v: &mut [f64]) -> f64 {
 /// consecutive points, positive widths).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CenterlinePoint {
-    /// x [m] (east).
+    /// x \[m\] (east).
     pub x: f64,
-    /// y [m] (north).
+    /// y \[m\] (north).
     pub y: f64,
-    /// Distance to the left border [m].
+    /// Distance to the left border \[m\].
     pub w_left: f64,
-    /// Distance to the right border [m].
+    /// Distance to the right border \[m\].
     pub w_right: f64,
 }
 
@@ -233,7 +233,7 @@ pub struct CenterlinePoint {
 pub(crate) struct SplineGeometry {
     x: PeriodicCubic,
     y: PeriodicCubic,
-    /// Smooth arc length at the knots [m] (`s_knot[0] = 0`).
+    /// Smooth arc length at the knots \[m\] (`s_knot[0] = 0`).
     s_knot: Vec<f64>,
     /// Unwrapped heading at the knots, and at the end of the lap (index n).
     theta_knot: Vec<f64>,

@@ -66,7 +66,7 @@ impl std::fmt::Display for Turning {
 }
 
 /// Largest accepted distance of the total heading change from a whole turn
-/// [rad] for curvature profiles. Rounding kappa to 9 decimals over a few
+/// \[rad\] for curvature profiles. Rounding kappa to 9 decimals over a few
 /// thousand rows moves it by ~1e-6; a wrong sign or a missing corner by
 /// radians.
 pub const HEADING_TOLERANCE: f64 = 0.05;
@@ -82,7 +82,7 @@ enum Geometry {
     Spline(SplineGeometry),
 }
 
-/// A closed reference line with widths, queried by arc length `s` [m].
+/// A closed reference line with widths, queried by arc length `s` \[m\].
 #[derive(Clone, Debug)]
 pub struct Track {
     name: String,
@@ -101,21 +101,21 @@ pub struct TrackSummary {
     pub name: String,
     /// Source format.
     pub format: SourceFormat,
-    /// Lap length L [m].
+    /// Lap length L \[m\].
     pub length: f64,
     /// Points or rows in the source (segments for a synthetic track).
     pub source_points: usize,
-    /// Smallest signed curvature [1/m] and its `s` [m].
+    /// Smallest signed curvature [1/m] and its `s` \[m\].
     pub kappa_min: (f64, f64),
-    /// Largest signed curvature [1/m] and its `s` [m].
+    /// Largest signed curvature [1/m] and its `s` \[m\].
     pub kappa_max: (f64, f64),
-    /// Smallest radius `1 / max |kappa|` [m] (infinite on a straight loop).
+    /// Smallest radius `1 / max |kappa|` \[m\] (infinite on a straight loop).
     pub radius_min: f64,
-    /// Range of `w_left` [m].
+    /// Range of `w_left` \[m\].
     pub w_left: (f64, f64),
-    /// Range of `w_right` [m].
+    /// Range of `w_right` \[m\].
     pub w_right: (f64, f64),
-    /// Range of `w_left + w_right` [m].
+    /// Range of `w_left + w_right` \[m\].
     pub w_total: (f64, f64),
     /// Smallest `1 - n kappa` on the inner border (`n = w_left` in left
     /// turns, `-w_right` in right turns): the curvilinear coordinates of
@@ -123,9 +123,9 @@ pub struct TrackSummary {
     pub inner_margin_min: f64,
     /// Turning direction.
     pub turning: Turning,
-    /// `heading(L) - heading(0)` [rad].
+    /// `heading(L) - heading(0)` \[rad\].
     pub total_heading_change: f64,
-    /// Distance between the start and the end of the integrated lap [m]
+    /// Distance between the start and the end of the integrated lap \[m\]
     /// (0 for a smoothed centreline, which is closed by construction).
     pub closure_gap: f64,
 }
@@ -174,7 +174,7 @@ impl Track {
     }
 
     /// A track from curvature-profile nodes given in code: `s` strictly
-    /// increasing from 0 and below `length` [m], finite values, positive
+    /// increasing from 0 and below `length` \[m\], finite values, positive
     /// widths; the pose of `s = 0` is `start`.
     pub fn from_profile(
         name: &str,
@@ -249,7 +249,7 @@ impl Track {
         }
     }
 
-    /// A circle of `radius` [m] and constant total `width` [m] (centred),
+    /// A circle of `radius` \[m\] and constant total `width` \[m\] (centred),
     /// starting at the origin heading +x; `counter_clockwise` picks the
     /// direction of travel (left turn, kappa = +1/R). For tests and as the
     /// simplest closed track.
@@ -288,7 +288,7 @@ impl Track {
         self.notes.push(note);
     }
 
-    /// Lap length L [m].
+    /// Lap length L \[m\].
     pub fn length(&self) -> f64 {
         match &self.geometry {
             Geometry::Profile(g) => g.length(),
@@ -321,7 +321,7 @@ impl Track {
         &self.notes
     }
 
-    /// The reference line at `s` [m], wrapped periodically into `[0, L)`.
+    /// The reference line at `s` \[m\], wrapped periodically into `[0, L)`.
     pub fn at(&self, s: f64) -> TrackPoint {
         let s = self.wrap(s);
         match &self.geometry {
@@ -330,7 +330,7 @@ impl Track {
         }
     }
 
-    /// `s` wrapped into `[0, L)` [m].
+    /// `s` wrapped into `[0, L)` \[m\].
     pub fn wrap(&self, s: f64) -> f64 {
         let l = self.length();
         let w = s.rem_euclid(l);
@@ -405,7 +405,7 @@ impl Track {
             .collect()
     }
 
-    /// `heading(L) - heading(0)` [rad]: +-2 pi, or 0 for a figure-of-eight.
+    /// `heading(L) - heading(0)` \[rad\]: +-2 pi, or 0 for a figure-of-eight.
     pub fn total_heading_change(&self) -> f64 {
         match &self.geometry {
             Geometry::Profile(g) => g.total_heading_change(),
@@ -426,7 +426,7 @@ impl Track {
     }
 
     /// Distance between the integrated end point of the lap and its start
-    /// [m]; 0 for a smoothed centreline (closed by construction).
+    /// \[m\]; 0 for a smoothed centreline (closed by construction).
     pub fn closure_gap(&self) -> f64 {
         match &self.geometry {
             Geometry::Profile(g) => g.closure_gap(),

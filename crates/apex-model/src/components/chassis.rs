@@ -10,17 +10,17 @@ use crate::error::{ModelError, check};
 pub struct Chassis {
     /// Mass `m` [kg] (spec: 1050).
     pub mass_kg: f64,
-    /// Height `h` of the centre of gravity [m] (spec: 0.450).
+    /// Height `h` of the centre of gravity \[m\] (spec: 0.450).
     pub cog_height_m: f64,
-    /// Distance `a` from the centre of gravity to the front axle [m] (spec: 1.150).
+    /// Distance `a` from the centre of gravity to the front axle \[m\] (spec: 1.150).
     pub cog_to_front_axle_m: f64,
-    /// Distance `b` from the centre of gravity to the rear axle [m] (spec: 1.000).
+    /// Distance `b` from the centre of gravity to the rear axle \[m\] (spec: 1.000).
     pub cog_to_rear_axle_m: f64,
     /// Yaw inertia `I_z` [kg m^2] (spec: 800).
     pub yaw_inertia_kgm2: f64,
     /// Drag factor `c_D = rho C_D A / 2` [kg/m], drag force `c_D u^2` (spec: 0.378).
     pub drag_factor_kgpm: f64,
-    /// Vehicle width `w_car` [m] (spec [R2]: 1.8).
+    /// Vehicle width `w_car` \[m\] (spec [R2]: 1.8).
     pub width_m: f64,
     /// Gravitational acceleration `g` [m/s^2] (spec: 9.81).
     pub gravity_mps2: f64,
@@ -54,7 +54,7 @@ impl Chassis {
         check::positive(section, "gravity_mps2", self.gravity_mps2)
     }
 
-    /// Wheelbase `a + b` [m].
+    /// Wheelbase `a + b` \[m\].
     pub fn wheelbase_m(&self) -> f64 {
         self.cog_to_front_axle_m + self.cog_to_rear_axle_m
     }

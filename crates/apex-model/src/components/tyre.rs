@@ -12,17 +12,17 @@ use crate::scalar::Scalar;
 
 /// The physics of a tyre, statically dispatched (generic methods).
 ///
-/// Slip is the small-angle slip angle of spec section 5 [rad]; loads and
+/// Slip is the small-angle slip angle of spec section 5 \[rad\]; loads and
 /// forces in newton. The adherence limit is the friction ellipse
 /// `F^2 + S^2 <= (mu N)^2`, with `mu` from [`friction_coefficient`](Self::friction_coefficient).
 pub trait TyreModel {
-    /// Lateral force `F` [N] at slip angle `slip` [rad] and vertical load `N` [N].
+    /// Lateral force `F` [N] at slip angle `slip` \[rad\] and vertical load `N` [N].
     fn lateral_force<S: Scalar>(&self, slip: S, load: S) -> S;
     /// Peak friction coefficient `mu` [-] of the friction ellipse.
     fn friction_coefficient(&self) -> f64;
     /// Non-dimensional cornering stiffness `K = dF/d(slip) / N` at zero slip [1/rad].
     fn cornering_stiffness_per_rad(&self) -> f64;
-    /// The slip angle [rad] that produces lateral force `force` [N] at load
+    /// The slip angle \[rad\] that produces lateral force `force` [N] at load
     /// `load` [N] (used by initial guesses only; saturates at the peak).
     fn slip_for_force(&self, force: f64, load: f64) -> f64;
 }

@@ -13,11 +13,11 @@ use crate::scalar::Scalar;
 pub struct Physics {
     /// Mass `m` [kg].
     pub m: f64,
-    /// CoG height `h` [m].
+    /// CoG height `h` \[m\].
     pub h: f64,
-    /// CoG to front axle `a` [m].
+    /// CoG to front axle `a` \[m\].
     pub a: f64,
-    /// CoG to rear axle `b` [m].
+    /// CoG to rear axle `b` \[m\].
     pub b: f64,
     /// Yaw inertia `I_z` [kg m^2].
     pub iz: f64,
@@ -25,7 +25,7 @@ pub struct Physics {
     pub cd: f64,
     /// Gravity `g` [m/s^2].
     pub g: f64,
-    /// Vehicle width [m].
+    /// Vehicle width \[m\].
     pub width: f64,
     /// Front tyre.
     pub front: Tyre,
@@ -111,7 +111,7 @@ impl Physics {
 
     /// The drive block: powertrain from the DC link to the wheels, then the
     /// chassis (spec sections 4-5). Inputs: `u`, `v` [m/s], `Omega` [rad/s],
-    /// `delta` [rad], DC-link power `p_dc = eta_r P_g + P_b` [W], brake
+    /// `delta` \[rad\], DC-link power `p_dc = eta_r P_g + P_b` [W], brake
     /// power `P_h` [W].
     #[inline]
     pub fn drive<S: Scalar>(&self, u: S, v: S, om: S, delta: S, p_dc: S, p_h: S) -> Drive<S> {

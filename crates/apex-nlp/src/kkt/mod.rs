@@ -44,7 +44,7 @@
 //!    second condition hold for equality rows, a small `dc =
 //!    reg_static_jacobian` (default `1e-9`) is always present in the
 //!    factorised matrix; refinement solves the unregularised system, so it
-//!    does not change the step ([`pd::PdSystem::factor`]). Its size matters
+//!    does not change the step (`pd::PdSystem::factor`). Its size matters
 //!    for the accuracy of the *inertia*: an equality row eliminated before
 //!    its variables turns into a penalty term of size `1 / dc` on them, and
 //!    with `dc = 1e-11` that swamped the small curvature of the lap-time

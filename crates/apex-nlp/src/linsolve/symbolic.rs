@@ -173,15 +173,15 @@ pub(crate) struct Symbolic {
     pub dim: usize,
     /// `perm[new] = old`.
     pub perm: Vec<usize>,
-    /// Supernode `s` owns the (permuted) columns `begin[s]..begin[s + 1]`.
+    /// Supernode `s` owns the (permuted) columns `begin\[s\]..begin[s + 1]`.
     pub begin: Vec<usize>,
-    /// Rows of `L` below supernode `s`'s columns: `rows[row_ptr[s]..row_ptr[s + 1]]`, sorted.
+    /// Rows of `L` below supernode `s`'s columns: `rows[row_ptr\[s\]..row_ptr[s + 1]]`, sorted.
     pub row_ptr: Vec<usize>,
     pub rows: Vec<u32>,
-    /// Children of `s`: `child[child_ptr[s]..child_ptr[s + 1]]`, in postorder.
+    /// Children of `s`: `child[child_ptr\[s\]..child_ptr[s + 1]]`, in postorder.
     pub child_ptr: Vec<usize>,
     pub child: Vec<usize>,
-    /// Supernode `s` is a `(k + p) x k` column-major block at `val_ptr[s]`
+    /// Supernode `s` is a `(k + p) x k` column-major block at `val_ptr\[s\]`
     /// (`k` columns, `p` pattern rows).
     pub val_ptr: Vec<usize>,
     /// For every pattern row of `s` (same indexing as `rows`): its row in
@@ -435,7 +435,7 @@ pub(crate) struct Partition {
     perm: Vec<usize>,
     /// `inv[old] = new`.
     inv: Vec<usize>,
-    /// Supernode `s` owns the columns `begin[s]..begin[s + 1]`.
+    /// Supernode `s` owns the columns `begin\[s\]..begin[s + 1]`.
     begin: Vec<usize>,
     /// Pattern rows of every supernode (predicted; checked in debug builds).
     npat: Vec<usize>,

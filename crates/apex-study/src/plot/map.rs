@@ -7,7 +7,7 @@ use apex_ocp::Trajectory;
 
 use super::style::{Ctx, FAMILY, Figure, LABEL, TICK, TITLE, tick, viridis};
 
-/// A polyline on the map [m].
+/// A polyline on the map \[m\].
 type Line = Vec<(f64, f64)>;
 
 /// The car's path, its speed, and the track edges when they can be rebuilt.

@@ -10,7 +10,7 @@
 //! are then integrated from kappa; their largest distance from the file's
 //! own centreline is reported as a note.
 //!
-//! The XML is parsed by the small reader in [`super::xml`] (no dependency):
+//! The XML is parsed by the small reader in `super::xml` (no dependency):
 //! elements, attributes, text, comments; no entities or namespaces, which
 //! these files do not use.
 

@@ -34,21 +34,21 @@ use std::f64::consts::PI;
 /// The shape of one segment.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
-    /// Straight of `length` [m].
+    /// Straight of `length` \[m\].
     Straight {
-        /// Length [m], > 0.
+        /// Length \[m\], > 0.
         length: f64,
     },
     /// Constant-radius arc.
     Arc {
-        /// Radius [m], > 0.
+        /// Radius \[m\], > 0.
         radius: f64,
-        /// Signed turning angle [rad]: positive turns left.
+        /// Signed turning angle \[rad\]: positive turns left.
         angle: f64,
     },
     /// Linear curvature transition between its neighbours.
     Clothoid {
-        /// Length [m], > 0.
+        /// Length \[m\], > 0.
         length: f64,
     },
 }
@@ -60,10 +60,10 @@ pub struct Segment {
     pub id: Option<String>,
     /// Geometry.
     pub shape: Shape,
-    /// Left width at the end of the segment [m]; `None` keeps the width at
+    /// Left width at the end of the segment \[m\]; `None` keeps the width at
     /// its start. Widths vary linearly along a segment.
     pub w_left_end: Option<f64>,
-    /// Right width at the end of the segment [m]; `None` keeps it.
+    /// Right width at the end of the segment \[m\]; `None` keeps it.
     pub w_right_end: Option<f64>,
     /// Line of the segment in its TOML file (0 if built in code).
     pub line: usize,
@@ -94,9 +94,9 @@ pub struct Adjust {
 pub struct TrackSpec {
     /// Track name.
     pub name: String,
-    /// Left width at `s = 0` [m].
+    /// Left width at `s = 0` \[m\].
     pub w_left: f64,
-    /// Right width at `s = 0` [m].
+    /// Right width at `s = 0` \[m\].
     pub w_right: f64,
     /// Pose at `s = 0`.
     pub start: Pose,
@@ -107,11 +107,11 @@ pub struct TrackSpec {
     pub closure: Vec<Adjust>,
 }
 
-/// Closure tolerance on the end position [m].
+/// Closure tolerance on the end position \[m\].
 pub const CLOSURE_TOL_POSITION: f64 = 1e-9;
-/// Closure tolerance on the end heading [rad].
+/// Closure tolerance on the end heading \[rad\].
 pub const CLOSURE_TOL_HEADING: f64 = 1e-12;
-/// A track without `[closure]` must close to this [m] / [rad] as given.
+/// A track without `[closure]` must close to this \[m\] / \[rad\] as given.
 const UNADJUSTED_TOL: f64 = 1e-6;
 
 /// Curvature pieces of a resolved segment list: (length, kappa start, kappa end).
