@@ -211,6 +211,23 @@ fn describe(name: &str, m: &SymmetricTriplets) {
     }
 }
 
+/// faer's backend and the multifrontal one as the solver runs it
+/// ([`OrderingKind::Cheapest`]), both holding the values of `m`.
+fn backends(m: &SymmetricTriplets) -> (FaerLdl, Multifrontal) {
+    let (mut faer, slot) =
+        FaerLdl::new(m.dim, &m.entries, FactorMode::Auto, 1).expect("faer symbolic");
+    load(&mut faer, &slot, m);
+    let (mut mf, slot) = Multifrontal::new(
+        m.dim,
+        &m.entries,
+        OrderingKind::Cheapest,
+        Relaxation::default(),
+    )
+    .expect("mf symbolic");
+    load(&mut mf, &slot, m);
+    (faer, mf)
+}
+
 /// `factor/{backend}` and `solve/{backend}` of one matrix (the solver
 /// already holds its values and a valid factorisation).
 fn factor_and_solve<S: LdlSolver>(
@@ -248,19 +265,9 @@ fn bench(c: &mut Criterion) {
     for (name, m) in &mats {
         describe(name, m);
         let x: Vec<f64> = (0..m.dim).map(|i| (0.37 * i as f64).sin()).collect();
-        let (mut faer, slot) =
-            FaerLdl::new(m.dim, &m.entries, FactorMode::Auto, 1).expect("faer symbolic");
-        load(&mut faer, &slot, m);
+        let (mut faer, mut mf) = backends(m);
         let ref_inertia = faer.factor().expect("faer factor");
         factor_and_solve(&mut group, "faer", name, &mut faer, &x);
-        let (mut mf, slot) = Multifrontal::new(
-            m.dim,
-            &m.entries,
-            OrderingKind::Cheapest,
-            Relaxation::default(),
-        )
-        .expect("mf symbolic");
-        load(&mut mf, &slot, m);
         let inertia = mf.factor().expect("mf factor");
         if inertia != ref_inertia {
             eprintln!("{name}: inertia {inertia:?} differs from faer's {ref_inertia:?}");
@@ -283,17 +290,7 @@ fn bench(c: &mut Criterion) {
 /// `valgrind --tool=callgrind --toggle-collect='*Multifrontal*factor*' target/release/deps/kkt-*`.
 fn profile(pattern: &str) {
     for (name, m) in matrices().iter().filter(|(n, _)| n.contains(pattern)) {
-        let (mut faer, slot) =
-            FaerLdl::new(m.dim, &m.entries, FactorMode::Auto, 1).expect("faer symbolic");
-        load(&mut faer, &slot, m);
-        let (mut mf, slot) = Multifrontal::new(
-            m.dim,
-            &m.entries,
-            OrderingKind::Cheapest,
-            Relaxation::default(),
-        )
-        .expect("mf symbolic");
-        load(&mut mf, &slot, m);
+        let (mut faer, mut mf) = backends(m);
         let mut rhs = vec![1.0; m.dim];
         for _ in 0..10 {
             let _ = faer.factor();

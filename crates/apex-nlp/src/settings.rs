@@ -248,8 +248,11 @@ pub struct Settings {
     /// the ST-DQ homotopy on Mugello (Hermite-Simpson, all stages to
     /// `tol`) `2` needed 21 % fewer factorisations than `1` for 341
     /// iterations against 346; `3` and `5` keep a perturbation on where none
-    /// is needed and took 359 and 403 iterations. Over the 14 circuits
-    /// (default homotopy, battery on) `2` took 1.7 % fewer iterations.
+    /// is needed and took 359 and 403 iterations (`apex solve --track
+    /// ../shared/tracks/Mugello.kappa.csv --solver F`, `F` setting this and
+    /// `print_level = 1`). Over the 14 circuits (default homotopy, battery
+    /// on, `apex solve --track T --json F` per track) `2` took 1.7 % fewer
+    /// iterations.
     pub reg_unperturbed_trial_period: u32,
 
     // ---------------------------------------------------------------- linear solver

@@ -466,6 +466,21 @@ pub(crate) enum Backtrack {
     },
 }
 
+impl Backtrack {
+    /// A second-order correction of the first trial point was accepted:
+    /// its step info with the direction's norm and perturbation, and the
+    /// trials spent before it.
+    fn accepted_correction(mut soc: StepInfo, direction: &StepInfo, trials: u32) -> Self {
+        soc.d_norm = direction.d_norm;
+        soc.delta_w = direction.delta_w;
+        soc.ls_trials += trials;
+        Self::Accepted {
+            info: soc,
+            first: true,
+        }
+    }
+}
+
 /// Backtracking filter line search along `ph.dir` (IPOPT's
 /// `DoBacktrackingLineSearch`). In watchdog mode only the full step is
 /// tried, against the watchdog's reference and step size `alpha_test`;
@@ -546,16 +561,10 @@ pub(crate) fn backtrack(
                 && s.ls_max_soc > 0
                 && theta >= reference.theta
             {
-                if let Some(mut soc_info) =
+                if let Some(soc_info) =
                     second_order_correction(ctx, ph, reference, a_test, theta, Some(theta))
                 {
-                    soc_info.d_norm = info.d_norm;
-                    soc_info.delta_w = info.delta_w;
-                    soc_info.ls_trials += trials;
-                    return Backtrack::Accepted {
-                        info: soc_info,
-                        first: true,
-                    };
+                    return Backtrack::accepted_correction(soc_info, &info, trials);
                 }
                 // Restore the trial point of the accepted step.
                 set_trial_w(ph, alpha, false);
@@ -592,16 +601,9 @@ pub(crate) fn backtrack(
             && !skip_first
             && theta >= reference.theta
             && s.ls_max_soc > 0
-            && let Some(mut soc_info) =
-                second_order_correction(ctx, ph, reference, a_test, theta, None)
+            && let Some(soc_info) = second_order_correction(ctx, ph, reference, a_test, theta, None)
         {
-            soc_info.d_norm = info.d_norm;
-            soc_info.delta_w = info.delta_w;
-            soc_info.ls_trials += trials;
-            return Backtrack::Accepted {
-                info: soc_info,
-                first: true,
-            };
+            return Backtrack::accepted_correction(soc_info, &info, trials);
         }
         alpha *= s.ls_alpha_red_factor;
     }

@@ -773,10 +773,7 @@ impl LapProblem {
                     self.point_z(x, p, z);
                     self.model
                         .eval_jacobian(z, &self.tables.points[p].road, y, dense);
-                    for (v, &e) in jac.iter_mut().zip(&self.jac_dense) {
-                        *v = dense[e];
-                    }
-                    (!dense.iter().all(|v| v.is_finite())).then_some(p)
+                    (!gather_finite(dense, &self.jac_dense, jac)).then_some(p)
                 },
             )
             .flatten()
@@ -940,10 +937,7 @@ impl Nlp for LapProblem {
                     self.point_z(x, p, z);
                     self.model
                         .eval_hessian(z, &self.tables.points[p].road, w, dense);
-                    for (v, &e) in hess.iter_mut().zip(&self.hess_dense) {
-                        *v = dense[e];
-                    }
-                    (!dense.iter().all(|v| v.is_finite())).then_some(p)
+                    (!gather_finite(dense, &self.hess_dense, hess)).then_some(p)
                 },
             )
             .flatten()
@@ -954,4 +948,14 @@ impl Nlp for LapProblem {
         self.hess_gather.apply(&cache.hess, values);
         Ok(())
     }
+}
+
+/// Copies the structural entries `map` of a point's dense derivative block
+/// into `out`; whether the whole block is finite (a non-finite entry outside
+/// the structure still signals a broken model).
+fn gather_finite(dense: &[f64], map: &[usize], out: &mut [f64]) -> bool {
+    for (v, &e) in out.iter_mut().zip(map) {
+        *v = dense[e];
+    }
+    dense.iter().all(|v| v.is_finite())
 }
