@@ -14,7 +14,9 @@
 //! Benchmarks per matrix: `factor/faer`, `solve/faer` (faer's choice of
 //! simplicial/supernodal), `factor/mf`, `solve/mf` (the multifrontal
 //! backend as the solver runs it: [`OrderingKind::Cheapest`]) and
-//! `factor/mf-amd` (multifrontal with AMD forced).
+//! `factor/mf-amd` (multifrontal with AMD forced), `factor/mf-par`,
+//! `solve/mf-par` (two subtrees in parallel, as with `linsolve_threads =
+//! 0`).
 //!
 //! `cargo bench -p apex-benches --bench kkt`
 
@@ -280,6 +282,22 @@ fn bench(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("factor/mf-amd", name), &(), |b, _| {
             b.iter(|| amd.factor().expect("factor"))
         });
+        // The solver with `linsolve_threads != 1`: two subtrees side by side.
+        let (mut par, slot) = Multifrontal::new_with(
+            m.dim,
+            &m.entries,
+            OrderingKind::Cheapest,
+            Relaxation::default(),
+            true,
+        )
+        .expect("mf symbolic");
+        load(&mut par, &slot, m);
+        if par.factor().is_ok() {
+            eprintln!("{name}: parallel shares {:?}", par.parallel_shares());
+            factor_and_solve(&mut group, "mf-par", name, &mut par, &x);
+        } else {
+            eprintln!("{name}: the parallel ordering meets a zero pivot; skipped");
+        }
     }
     group.finish();
 }

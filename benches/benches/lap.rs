@@ -5,7 +5,8 @@
 //! the model evaluated at every collocation point and the values
 //! assembled).
 //!
-//! `cargo bench -p apex-benches --bench lap` (filter e.g. `-- nlp_calls`)
+//! `cargo bench -p apex-benches --bench lap` (filter e.g. `-- nlp_calls`;
+//! `APEX_BENCH_SOLVER='linsolve_threads = 0'` passes solver options).
 
 use apex_model::{Car, PointMass, VehicleModel, qss_lap};
 use apex_nlp::Nlp;
@@ -34,9 +35,20 @@ fn case(model: ModelChoice, battery: bool, scheme: &str) -> Case {
         battery,
         ds_m: 5.0,
         scheme: scheme.into(),
-        solver: toml::Table::new(),
+        solver: solver_options(),
         homotopy: model.default_homotopy(),
         warm_start_from: None,
+    }
+}
+
+/// Solver options of every case: `APEX_BENCH_SOLVER` (TOML, e.g.
+/// `linsolve_threads = 0`), default none.
+fn solver_options() -> toml::Table {
+    match std::env::var("APEX_BENCH_SOLVER") {
+        Ok(text) => text
+            .parse()
+            .expect("APEX_BENCH_SOLVER: solver options as TOML"),
+        Err(_) => toml::Table::new(),
     }
 }
 

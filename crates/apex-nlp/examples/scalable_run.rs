@@ -25,6 +25,9 @@ fn main() {
     if let Some(t) = std::env::var("RELAX").ok().and_then(|v| v.parse().ok()) {
         s.bound_relax_factor = t;
     }
+    if let Some(t) = std::env::var("THREADS").ok().and_then(|v| v.parse().ok()) {
+        s.linsolve_threads = t;
+    }
     if std::env::var("MONOTONE").is_ok() {
         s.mu_strategy = apex_nlp::MuStrategy::Monotone;
     }

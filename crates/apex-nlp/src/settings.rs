@@ -256,9 +256,16 @@ pub struct Settings {
     pub reg_unperturbed_trial_period: u32,
 
     // ---------------------------------------------------------------- linear solver
-    /// Threads of the sparse factorisation: `1` = sequential (deterministic,
-    /// right for ensembles run in parallel), `0` = all rayon threads,
-    /// `k` = `k` rayon threads. Default `1`.
+    /// Threads of the sparse factorisation: `1` = sequential (right for
+    /// ensembles run in parallel), `0` = all rayon threads, `k` = `k`
+    /// rayon threads (faer's backend). For the multifrontal backend any
+    /// value but `1` orders the KKT matrix by one level of nested
+    /// dissection when that costs at most 10 % more work and factorises
+    /// and solves the two halves side by side (`cargo bench -p
+    /// apex-benches --bench kkt -- /mf`: Mugello Hermite-Simpson KKT
+    /// factorisation 12.7 -> 7.7 ms, trapezoidal 4.6 -> 2.3 ms). The
+    /// iterates are deterministic either way but differ in rounding, hence
+    /// in iteration counts. Default `1`.
     pub linsolve_threads: usize,
     /// Simplicial or supernodal factorisation. Default [`FactorMode::Auto`].
     pub linsolve_mode: FactorMode,

@@ -32,7 +32,8 @@ impl Backend {
     /// selects; returns the solver and the value slot of every entry.
     ///
     /// `threads` is passed to faer (1 = sequential, 0 = all rayon threads);
-    /// the multifrontal backend is sequential.
+    /// the multifrontal backend factorises two independent subtrees side by
+    /// side when `threads != 1` ([`Multifrontal::new_with`]).
     pub fn new(
         dim: usize,
         entries: &[(usize, usize)],
@@ -40,14 +41,18 @@ impl Backend {
         threads: usize,
     ) -> Result<(Self, Vec<usize>), BackendError> {
         match mode {
-            FactorMode::Auto | FactorMode::Multifrontal => {
-                Multifrontal::new(dim, entries, OrderingKind::Cheapest, Relaxation::default())
-                    .map(|(s, slot)| (Self::Multifrontal(s), slot))
-                    .map_err(|e| BackendError {
-                        backend: "multifrontal",
-                        msg: e.to_string(),
-                    })
-            }
+            FactorMode::Auto | FactorMode::Multifrontal => Multifrontal::new_with(
+                dim,
+                entries,
+                OrderingKind::Cheapest,
+                Relaxation::default(),
+                threads != 1,
+            )
+            .map(|(s, slot)| (Self::Multifrontal(s), slot))
+            .map_err(|e| BackendError {
+                backend: "multifrontal",
+                msg: e.to_string(),
+            }),
             FactorMode::Faer | FactorMode::Simplicial | FactorMode::Supernodal => {
                 FaerLdl::new(dim, entries, mode, threads)
                     .map(|(s, slot)| (Self::Faer(s), slot))

@@ -32,6 +32,21 @@
 //! rounding differs (faer's own supernodal mode took 373 iterations on
 //! Hermite-Simpson where its simplicial mode took 319).
 //!
+//! Parallelism ([`Multifrontal::new_with`]): the assembly trees of the
+//! lap-time KKT matrices are chains (AMD eliminates the ring of mesh nodes
+//! from one place around), so there is no tree parallelism to take until
+//! the ordering makes some: [`OrderingKind::Bisection`] cuts the ring at two
+//! places into two arcs ordered first and a small separator ordered last.
+//! The arcs are two subtrees whose updates meet only in the separator; they
+//! are factorised on two rayon threads with their own update stacks, then
+//! the second's leftover updates are copied above the first's, which leaves
+//! the stack exactly as the sequential pass would, and the top is
+//! factorised as usual: the factor is bit-for-bit the sequential one. The
+//! forward solve accumulates the two halves' contributions to the top rows
+//! in separate buffers (this changes the rounding), the backward solve
+//! reads them. Measured speed-ups on the Mugello matrices are in
+//! [`crate::Settings::linsolve_threads`].
+//!
 //! Memory: everything (factor, update stack, panels) is allocated once in
 //! [`Multifrontal::new`]; [`LdlSolver::factor`] and
 //! [`LdlSolver::solve_in_place`] allocate nothing.
@@ -64,11 +79,37 @@ pub struct Multifrontal {
     x: Vec<f64>,
     /// Gathered pattern entries of one supernode during the solve.
     tmp: Vec<f64>,
+    /// Two independent subtrees processed side by side, if any.
+    split: Option<Split>,
+    /// The second subtree's stack, front, solve buffer and its
+    /// contributions to the top rows (forward solve); the first subtree
+    /// uses the main buffers and `acc_first`.
+    second: Workspace,
+    acc_first: Vec<f64>,
     factored: bool,
     dump: DumpRequest,
     /// Original `(row, col)` of every value slot, kept only when a dump is
     /// requested.
     dump_pairs: Vec<(usize, usize)>,
+}
+
+/// Supernodes `0..first_end` and `first_end..second_end` are two sets of
+/// whole subtrees whose roots' parents are all in `second_end..` (the
+/// top): the two sets are factorised (and solved) independently, in
+/// parallel, and the top after them. Found by [`find_split`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Split {
+    first_end: usize,
+    second_end: usize,
+}
+
+/// Buffers of the second parallel task.
+#[derive(Debug, Default)]
+struct Workspace {
+    stack: Vec<f64>,
+    front: Vec<f64>,
+    tmp: Vec<f64>,
+    acc: Vec<f64>,
 }
 
 impl std::fmt::Debug for Multifrontal {
@@ -89,6 +130,23 @@ impl Multifrontal {
         ordering: OrderingKind,
         relax: Relaxation,
     ) -> Result<(Self, Vec<usize>), SymbolicError> {
+        Self::new_with(dim, entries, ordering, relax, false)
+    }
+
+    /// As [`Multifrontal::new`]; with `parallel`, two independent subtrees
+    /// of the assembly tree (if the ordering has them, e.g.
+    /// [`OrderingKind::Bisection`]) are factorised and solved side by side
+    /// on the rayon pool. The results do not depend on the number of
+    /// threads (`rayon::join` runs both halves in turn when no thread is
+    /// free), but differ in rounding from `parallel = false` (the top rows
+    /// of the forward solve add the two halves' contributions separately).
+    pub fn new_with(
+        dim: usize,
+        entries: &[(usize, usize)],
+        ordering: OrderingKind,
+        relax: Relaxation,
+        parallel: bool,
+    ) -> Result<(Self, Vec<usize>), SymbolicError> {
         if ordering == OrderingKind::Cheapest {
             // Only the partitions (near-linear) are compared: the patterns
             // of a poor candidate cost O(nnz(L)), quadratic e.g. for the
@@ -100,16 +158,34 @@ impl Multifrontal {
                 &order(dim, entries, OrderingKind::Natural),
                 relax,
             )?;
-            let part = if natural.stats.cost() < amd.stats.cost() {
+            let mut part = if natural.stats.cost() < amd.stats.cost() {
                 natural
             } else {
                 amd
             };
+            if parallel {
+                // Two subtrees side by side run in 0.5-0.7 of the time of
+                // one pass (measured on the lap-time KKT matrices), but the
+                // cut may add work and change which pivots meet a zero
+                // curvature first: on Bryson-Denham (a chain, 20 % more
+                // predicted work) it took more iterations. Only a cut that
+                // costs at most 10 % more is taken.
+                let bisection = partition(
+                    dim,
+                    entries,
+                    &order(dim, entries, OrderingKind::Bisection),
+                    relax,
+                )?;
+                if bisection.stats.cost() <= 1.1 * part.stats.cost() {
+                    part = bisection;
+                }
+            }
             let (sym, slot) = finish(part, entries)?;
-            return Ok(Self::from_symbolic(sym, slot, entries));
+            return Ok(Self::from_symbolic(sym, slot, entries, parallel));
         }
         let perm = order(dim, entries, ordering);
-        Self::with_order(dim, entries, &perm, relax)
+        let (sym, slot) = analyse(dim, entries, &perm, relax)?;
+        Ok(Self::from_symbolic(sym, slot, entries, parallel))
     }
 
     /// As [`Multifrontal::new`] with a given ordering (`perm[new] = old`).
@@ -120,7 +196,7 @@ impl Multifrontal {
         relax: Relaxation,
     ) -> Result<(Self, Vec<usize>), SymbolicError> {
         let (sym, slot) = analyse(dim, entries, perm, relax)?;
-        Ok(Self::from_symbolic(sym, slot, entries))
+        Ok(Self::from_symbolic(sym, slot, entries, false))
     }
 
     /// Allocates every buffer for the analysis `sym`.
@@ -128,6 +204,7 @@ impl Multifrontal {
         sym: Symbolic,
         slot: Vec<usize>,
         entries: &[(usize, usize)],
+        parallel: bool,
     ) -> (Self, Vec<usize>) {
         let dim = sym.dim;
         let (mut fmax, mut pmax) = (0, 0);
@@ -144,7 +221,26 @@ impl Multifrontal {
                 dump_pairs[k] = e;
             }
         }
+        let split = if parallel { find_split(&sym) } else { None };
+        let (second, acc_first) = match split {
+            Some(sp) => {
+                let top = sym.dim - sym.begin[sp.second_end];
+                (
+                    Workspace {
+                        stack: vec![0.0; sym.stack_len],
+                        front: vec![0.0; fmax * fmax],
+                        tmp: vec![0.0; pmax],
+                        acc: vec![0.0; top],
+                    },
+                    vec![0.0; top],
+                )
+            }
+            None => (Workspace::default(), Vec::new()),
+        };
         let me = Self {
+            split,
+            second,
+            acc_first,
             dump,
             dump_pairs,
             values: vec![0.0; sym.front_pos.len()],
@@ -174,37 +270,155 @@ impl Multifrontal {
     pub fn nnz_factor(&self) -> usize {
         self.l.len()
     }
+
+    /// Whether two subtrees are factorised in parallel, and their shares of
+    /// the factorisation flops.
+    pub fn parallel_shares(&self) -> Option<(f64, f64)> {
+        let sp = self.split?;
+        let flops = |r: std::ops::Range<usize>| -> f64 {
+            r.map(|s| {
+                let (k, p) = self.sym.shape(s);
+                super::symbolic::front_flops(k, p)
+            })
+            .sum()
+        };
+        let total = flops(0..self.sym.n_supernodes());
+        Some((
+            flops(0..sp.first_end) / total,
+            flops(sp.first_end..sp.second_end) / total,
+        ))
+    }
 }
 
-/// The numeric factorisation, run through [`pulp::Arch::dispatch`].
+/// Below this many flops the factorisation is not split (thread hand-over
+/// costs more than it saves).
+const MIN_SPLIT_FLOPS: f64 = 2e6;
+
+/// A two-way split of the supernodes (see [`Split`]) with each side at
+/// least 20 % of the flops and the top at most 20 %, or `None`.
+///
+/// From the root, descend into the child that holds most of the work
+/// while one does; at the first node `v` whose children share it, cut the
+/// children (in postorder) into the prefix and the rest that balance
+/// best. Everything before the cut (including light subtrees hanging off
+/// the path above `v`) is the first set, the rest of `v`'s subtree the
+/// second, `v` and above the top. The subtree property is then checked
+/// directly: every supernode's parent lies in its own set or in the top.
+fn find_split(sym: &Symbolic) -> Option<Split> {
+    let ns = sym.n_supernodes();
+    let own: Vec<f64> = (0..ns)
+        .map(|s| {
+            let (k, p) = sym.shape(s);
+            super::symbolic::front_flops(k, p)
+        })
+        .collect();
+    let total: f64 = own.iter().sum();
+    if ns < 3 || total < MIN_SPLIT_FLOPS {
+        return None;
+    }
+    let mut parent = vec![usize::MAX; ns];
+    for s in 0..ns {
+        for &c in &sym.child[sym.child_ptr[s]..sym.child_ptr[s + 1]] {
+            parent[c] = s;
+        }
+    }
+    let mut work = own.clone();
+    for s in 0..ns {
+        if parent[s] != usize::MAX {
+            work[parent[s]] += work[s];
+        }
+    }
+    // prefix[i] = flops of supernodes 0..i.
+    let mut prefix = vec![0.0; ns + 1];
+    for s in 0..ns {
+        prefix[s + 1] = prefix[s] + own[s];
+    }
+    let mut v = (0..ns)
+        .filter(|&s| parent[s] == usize::MAX)
+        .max_by(|&a, &b| work[a].total_cmp(&work[b]))?;
+    loop {
+        let kids = &sym.child[sym.child_ptr[v]..sym.child_ptr[v + 1]];
+        let heavy = kids
+            .iter()
+            .copied()
+            .max_by(|&a, &b| work[a].total_cmp(&work[b]))?;
+        if work[heavy] > 0.8 * (work[v] - own[v]) {
+            v = heavy;
+            continue;
+        }
+        // Cut after child kids[j]: first = 0..=kids[j], second = kids[j]+1..v.
+        let (mut best, mut best_min) = (None, 0.0);
+        for &c in &kids[..kids.len() - 1] {
+            let w1 = prefix[c + 1];
+            let w2 = prefix[v] - prefix[c + 1];
+            if w1.min(w2) > best_min {
+                best_min = w1.min(w2);
+                best = Some(c + 1);
+            }
+        }
+        let first_end = best?;
+        let split = Split {
+            first_end,
+            second_end: v,
+        };
+        let (w1, w2) = (prefix[first_end], prefix[v] - prefix[first_end]);
+        let balanced = w1.min(w2) >= 0.2 * total && total - w1 - w2 <= 0.2 * total;
+        let side = |s: usize| {
+            if s < first_end {
+                0
+            } else if s < v {
+                1
+            } else {
+                2
+            }
+        };
+        let closed = (0..v).all(|s| {
+            parent[s] == usize::MAX || {
+                let sp = side(parent[s]);
+                sp == side(s) || sp == 2
+            }
+        });
+        return (balanced && closed).then_some(split);
+    }
+}
+
+/// The numeric factorisation of the supernodes `range`, run through
+/// [`pulp::Arch::dispatch`]: `l` and `d` are the factor storage of exactly
+/// these supernodes, `top` the stack height they start on. Returns the
+/// inertia of their pivots and the stack height they leave.
 struct FactorOp<'a> {
     sym: &'a Symbolic,
     values: &'a [f64],
+    range: std::ops::Range<usize>,
     l: &'a mut [f64],
     d: &'a mut [f64],
     stack: &'a mut [f64],
     front: &'a mut [f64],
+    top: usize,
 }
 
 /// Panel block width of the partial factorisation of a front.
 const PANEL: usize = 8;
 
 impl WithSimd for FactorOp<'_> {
-    type Output = Result<Inertia, FactorError>;
+    type Output = Result<(Inertia, usize), FactorError>;
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
         let FactorOp {
             sym,
             values,
+            range,
             l,
             d,
             stack,
             front,
+            mut top,
         } = self;
-        let mut top = 0usize;
+        let l_off = sym.val_ptr[range.start];
+        let d_off = sym.begin[range.start];
         let mut inertia = Inertia::default();
-        for s in 0..sym.n_supernodes() {
+        for s in range {
             let b = sym.begin[s];
             let (k, p) = sym.shape(s);
             let f = k + p;
@@ -244,7 +458,7 @@ impl WithSimd for FactorOp<'_> {
             // 3. Panel: blocked right-looking L D L^T of the first k
             // columns. The front keeps W = L D (unscaled) below the
             // diagonal, the factor storage receives L.
-            let blk = &mut l[sym.val_ptr[s]..sym.val_ptr[s + 1]];
+            let blk = &mut l[sym.val_ptr[s] - l_off..sym.val_ptr[s + 1] - l_off];
             let mut j0 = 0;
             while j0 < k {
                 let j1 = (j0 + PANEL).min(k);
@@ -253,7 +467,7 @@ impl WithSimd for FactorOp<'_> {
                     if dj == 0.0 || !dj.is_finite() {
                         return Err(FactorError::ZeroPivot(b + j));
                     }
-                    d[b + j] = dj;
+                    d[b + j - d_off] = dj;
                     if dj > 0.0 {
                         inertia.positive += 1;
                     } else {
@@ -307,28 +521,50 @@ impl WithSimd for FactorOp<'_> {
             }
             top = base + p * p;
         }
-        Ok(inertia)
+        Ok((inertia, top))
     }
 }
 
-/// Forward and backward substitution, run through [`pulp::Arch::dispatch`].
-struct SolveOp<'a> {
+/// Where the solution entries a range of supernodes touches live: its own
+/// columns `own_start..` in `own`, and the top rows `top_start..` (columns
+/// of later supernodes) in `top`. Without a split, `own` is the whole
+/// vector and `top` is empty.
+struct View<'a, T> {
+    own: &'a mut [f64],
+    own_start: usize,
+    top: T,
+    top_start: usize,
+}
+
+/// Forward substitution `L y = b` over the supernodes `range`; the
+/// contributions to rows at or after `top_start` are added into `top`.
+struct ForwardOp<'a, 'v> {
     sym: &'a Symbolic,
     l: &'a [f64],
-    d: &'a [f64],
-    x: &'a mut [f64],
+    range: std::ops::Range<usize>,
+    x: View<'v, &'v mut [f64]>,
     tmp: &'a mut [f64],
 }
 
-impl WithSimd for SolveOp<'_> {
+impl WithSimd for ForwardOp<'_, '_> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
-        let SolveOp { sym, l, d, x, tmp } = self;
-        let ns = sym.n_supernodes();
-        // L y = b.
-        for s in 0..ns {
+        let ForwardOp {
+            sym,
+            l,
+            range,
+            x,
+            tmp,
+        } = self;
+        let View {
+            own,
+            own_start,
+            top,
+            top_start,
+        } = x;
+        for s in range {
             let b = sym.begin[s];
             let (k, p) = sym.shape(s);
             let f = k + p;
@@ -336,7 +572,7 @@ impl WithSimd for SolveOp<'_> {
             let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
             let t = &mut tmp[..p];
             t.fill(0.0);
-            let xs = &mut x[b..b + k];
+            let xs = &mut own[b - own_start..b - own_start + k];
             for j in 0..k {
                 let xj = xs[j];
                 let col = &blk[j * f..(j + 1) * f];
@@ -344,14 +580,47 @@ impl WithSimd for SolveOp<'_> {
                 axpy_neg(simd, t, xj, &col[k..]);
             }
             for (&r, &v) in rows.iter().zip(t.iter()) {
-                x[r as usize] += v;
+                let r = r as usize;
+                if r < top_start {
+                    own[r - own_start] += v;
+                } else {
+                    top[r - top_start] += v;
+                }
             }
         }
-        for (xi, &di) in x.iter_mut().zip(d) {
-            *xi /= di;
-        }
-        // L^T x = y.
-        for s in (0..ns).rev() {
+    }
+}
+
+/// Backward substitution `L^T x = y` over the supernodes `range` (in
+/// reverse), reading the already solved rows at or after `top_start` from
+/// `top`.
+struct BackwardOp<'a, 'v> {
+    sym: &'a Symbolic,
+    l: &'a [f64],
+    range: std::ops::Range<usize>,
+    x: View<'v, &'v [f64]>,
+    tmp: &'a mut [f64],
+}
+
+impl WithSimd for BackwardOp<'_, '_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) {
+        let BackwardOp {
+            sym,
+            l,
+            range,
+            x,
+            tmp,
+        } = self;
+        let View {
+            own,
+            own_start,
+            top,
+            top_start,
+        } = x;
+        for s in range.rev() {
             let b = sym.begin[s];
             let (k, p) = sym.shape(s);
             let f = k + p;
@@ -359,9 +628,14 @@ impl WithSimd for SolveOp<'_> {
             let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
             let t = &mut tmp[..p];
             for (v, &r) in t.iter_mut().zip(rows) {
-                *v = x[r as usize];
+                let r = r as usize;
+                *v = if r < top_start {
+                    own[r - own_start]
+                } else {
+                    top[r - top_start]
+                };
             }
-            let xs = &mut x[b..b + k];
+            let xs = &mut own[b - own_start..b - own_start + k];
             for j in (0..k).rev() {
                 let col = &blk[j * f..(j + 1) * f];
                 let acc = dot(simd, &col[k..], t) + dot(simd, &col[j + 1..k], &xs[j + 1..]);
@@ -383,14 +657,83 @@ impl LdlSolver for Multifrontal {
 
     fn factor(&mut self) -> Result<Inertia, FactorError> {
         self.factored = false;
-        let r = pulp::Arch::new().dispatch(FactorOp {
-            sym: &self.sym,
-            values: &self.values,
-            l: &mut self.l,
-            d: &mut self.d,
-            stack: &mut self.stack,
-            front: &mut self.front,
-        });
+        let sym = &self.sym;
+        let arch = pulp::Arch::new();
+        let r = match self.split {
+            None => arch
+                .dispatch(FactorOp {
+                    sym,
+                    values: &self.values,
+                    range: 0..sym.n_supernodes(),
+                    l: &mut self.l,
+                    d: &mut self.d,
+                    stack: &mut self.stack,
+                    front: &mut self.front,
+                    top: 0,
+                })
+                .map(|(inertia, _)| inertia),
+            Some(Split {
+                first_end,
+                second_end,
+            }) => {
+                let (l1, rest) = self.l.split_at_mut(sym.val_ptr[first_end]);
+                let (l2, l3) = rest.split_at_mut(sym.val_ptr[second_end] - sym.val_ptr[first_end]);
+                let (d1, rest) = self.d.split_at_mut(sym.begin[first_end]);
+                let (d2, d3) = rest.split_at_mut(sym.begin[second_end] - sym.begin[first_end]);
+                let values = &self.values;
+                let (stack, front) = (&mut self.stack, &mut self.front);
+                let ws = &mut self.second;
+                let (r1, r2) = rayon::join(
+                    || {
+                        arch.dispatch(FactorOp {
+                            sym,
+                            values,
+                            range: 0..first_end,
+                            l: l1,
+                            d: d1,
+                            stack: &mut stack[..],
+                            front: &mut front[..],
+                            top: 0,
+                        })
+                    },
+                    || {
+                        arch.dispatch(FactorOp {
+                            sym,
+                            values,
+                            range: first_end..second_end,
+                            l: l2,
+                            d: d2,
+                            stack: &mut ws.stack,
+                            front: &mut ws.front,
+                            top: 0,
+                        })
+                    },
+                );
+                match (r1, r2) {
+                    (Ok((i1, top1)), Ok((i2, top2))) => {
+                        // The stack as the sequential pass leaves it: the
+                        // first set's updates, then the second's.
+                        stack[top1..top1 + top2].copy_from_slice(&ws.stack[..top2]);
+                        arch.dispatch(FactorOp {
+                            sym,
+                            values,
+                            range: second_end..sym.n_supernodes(),
+                            l: l3,
+                            d: d3,
+                            stack,
+                            front,
+                            top: top1 + top2,
+                        })
+                        .map(|(i3, _)| Inertia {
+                            positive: i1.positive + i2.positive + i3.positive,
+                            negative: i1.negative + i2.negative + i3.negative,
+                            zero: 0,
+                        })
+                    }
+                    (Err(e), _) | (Ok(_), Err(e)) => Err(e),
+                }
+            }
+        };
         self.factored = r.is_ok();
         if let Some(path) = self.dump.next(self.sym.dim) {
             let entries = self
@@ -415,13 +758,147 @@ impl LdlSolver for Multifrontal {
         for (xi, &o) in self.x.iter_mut().zip(&sym.perm) {
             *xi = rhs[o];
         }
-        pulp::Arch::new().dispatch(SolveOp {
-            sym,
-            l: &self.l,
-            d: &self.d,
-            x: &mut self.x,
-            tmp: &mut self.tmp,
-        });
+        let arch = pulp::Arch::new();
+        let ns = sym.n_supernodes();
+        let (l, tmp) = (&self.l[..], &mut self.tmp[..]);
+        match self.split {
+            None => {
+                arch.dispatch(ForwardOp {
+                    sym,
+                    l,
+                    range: 0..ns,
+                    x: View {
+                        own: &mut self.x,
+                        own_start: 0,
+                        top: &mut [],
+                        top_start: sym.dim,
+                    },
+                    tmp,
+                });
+                for (xi, &di) in self.x.iter_mut().zip(&self.d) {
+                    *xi /= di;
+                }
+                arch.dispatch(BackwardOp {
+                    sym,
+                    l,
+                    range: 0..ns,
+                    x: View {
+                        own: &mut self.x,
+                        own_start: 0,
+                        top: &[],
+                        top_start: sym.dim,
+                    },
+                    tmp,
+                });
+            }
+            Some(Split {
+                first_end,
+                second_end,
+            }) => {
+                let (c1, c2) = (sym.begin[first_end], sym.begin[second_end]);
+                let (x1, rest) = self.x.split_at_mut(c1);
+                let (x2, x3) = rest.split_at_mut(c2 - c1);
+                let (acc1, ws) = (&mut self.acc_first, &mut self.second);
+                acc1.fill(0.0);
+                ws.acc.fill(0.0);
+                rayon::join(
+                    || {
+                        arch.dispatch(ForwardOp {
+                            sym,
+                            l,
+                            range: 0..first_end,
+                            x: View {
+                                own: &mut x1[..],
+                                own_start: 0,
+                                top: &mut acc1[..],
+                                top_start: c2,
+                            },
+                            tmp: &mut tmp[..],
+                        })
+                    },
+                    || {
+                        arch.dispatch(ForwardOp {
+                            sym,
+                            l,
+                            range: first_end..second_end,
+                            x: View {
+                                own: &mut x2[..],
+                                own_start: c1,
+                                top: &mut ws.acc[..],
+                                top_start: c2,
+                            },
+                            tmp: &mut ws.tmp,
+                        })
+                    },
+                );
+                for ((x, a1), a2) in x3.iter_mut().zip(acc1.iter()).zip(&ws.acc) {
+                    *x += a1 + a2;
+                }
+                arch.dispatch(ForwardOp {
+                    sym,
+                    l,
+                    range: second_end..ns,
+                    x: View {
+                        own: &mut x3[..],
+                        own_start: c2,
+                        top: &mut [],
+                        top_start: sym.dim,
+                    },
+                    tmp: &mut tmp[..],
+                });
+                for (xi, &di) in x1
+                    .iter_mut()
+                    .chain(x2.iter_mut())
+                    .chain(x3.iter_mut())
+                    .zip(&self.d)
+                {
+                    *xi /= di;
+                }
+                arch.dispatch(BackwardOp {
+                    sym,
+                    l,
+                    range: second_end..ns,
+                    x: View {
+                        own: &mut x3[..],
+                        own_start: c2,
+                        top: &[],
+                        top_start: sym.dim,
+                    },
+                    tmp: &mut tmp[..],
+                });
+                let x3 = &x3[..];
+                rayon::join(
+                    || {
+                        arch.dispatch(BackwardOp {
+                            sym,
+                            l,
+                            range: 0..first_end,
+                            x: View {
+                                own: x1,
+                                own_start: 0,
+                                top: x3,
+                                top_start: c2,
+                            },
+                            tmp,
+                        })
+                    },
+                    || {
+                        arch.dispatch(BackwardOp {
+                            sym,
+                            l,
+                            range: first_end..second_end,
+                            x: View {
+                                own: x2,
+                                own_start: c1,
+                                top: x3,
+                                top_start: c2,
+                            },
+                            tmp: &mut ws.tmp,
+                        })
+                    },
+                );
+            }
+        }
         for (xi, &o) in self.x.iter().zip(&sym.perm) {
             rhs[o] = *xi;
         }
@@ -459,6 +936,46 @@ mod tests {
         }
         let amax = |v: &[f64]| v.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         amax(&r) / (amax(&row_abs) * amax(x) + amax(b))
+    }
+
+    /// The two-way parallel factorisation of a bisection-ordered ring (the
+    /// lap-time KKT structure) and of a chain: same factor bit for bit as
+    /// the sequential pass over the same analysis, same inertia, solution
+    /// as accurate.
+    #[test]
+    fn parallel_split_matches_sequential() {
+        for (nodes, periodic, shift) in [(400, true, 4.0), (400, false, 4.0), (300, true, -1.0)] {
+            let m = RingKkt {
+                nodes,
+                periodic,
+                shift,
+                ..Default::default()
+            }
+            .build();
+            let perm = super::super::ordering::order(m.dim, &m.entries, OrderingKind::Bisection);
+            let (sym_p, slot) =
+                analyse(m.dim, &m.entries, &perm, Relaxation::default()).expect("analysis");
+            let (sym_s, _) =
+                analyse(m.dim, &m.entries, &perm, Relaxation::default()).expect("analysis");
+            let (mut par, _) = Multifrontal::from_symbolic(sym_p, slot.clone(), &m.entries, true);
+            let (mut seq, _) = Multifrontal::from_symbolic(sym_s, slot.clone(), &m.entries, false);
+            let (a, b) = par.parallel_shares().expect("the bisection order splits");
+            assert!(a > 0.2 && b > 0.2, "shares {a} {b}");
+            load(&mut par, &slot, &m.values);
+            load(&mut seq, &slot, &m.values);
+            let ip = par.factor().expect("parallel factor");
+            let is = seq.factor().expect("sequential factor");
+            assert_eq!(ip, is);
+            assert!(par.l == seq.l && par.d == seq.d, "factors differ");
+            let rhs: Vec<f64> = (0..m.dim).map(|i| (0.7 * i as f64).sin()).collect();
+            let (mut xp, mut xs) = (rhs.clone(), rhs.clone());
+            par.solve_in_place(&mut xp);
+            seq.solve_in_place(&mut xs);
+            // The rounding differs (the top rows sum the two halves'
+            // contributions separately): compare residuals, not solutions.
+            let (rp, rs) = (residual(&m, &xp, &rhs), residual(&m, &xs, &rhs));
+            assert!(rp <= 10.0 * rs.max(1e-15), "residual {rp:e} against {rs:e}");
+        }
     }
 
     #[test]

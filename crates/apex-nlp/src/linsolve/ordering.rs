@@ -22,6 +22,11 @@ pub enum OrderingKind {
     /// pattern. On the lap-time KKT matrices the input (mesh) order wins
     /// for the trapezoidal scheme and AMD for Hermite-Simpson.
     Cheapest,
+    /// One level of nested dissection, then AMD on each part
+    /// (`bisection_order`): two independent subtrees for the two-way
+    /// parallel factorisation. Falls back to AMD when the graph has no
+    /// balanced level separator.
+    Bisection,
 }
 
 /// `perm[new] = old` for the symmetric matrix with entries `entries`
@@ -31,7 +36,131 @@ pub fn order(dim: usize, entries: &[(usize, usize)], kind: OrderingKind) -> Vec<
     match kind {
         OrderingKind::Natural => (0..dim).collect(),
         OrderingKind::Amd | OrderingKind::Cheapest => amd_order(dim, entries),
+        OrderingKind::Bisection => {
+            bisection_order(dim, entries).unwrap_or_else(|| amd_order(dim, entries))
+        }
     }
+}
+
+/// One level of nested dissection by a breadth-first level structure
+/// (George and Liu 1981, "Computer Solution of Large Sparse Positive
+/// Definite Systems", ch. 8: the level sets of a pseudo-peripheral root are
+/// vertex separators): the parts before and after a small level near the
+/// median are ordered by AMD each, the level last. The two parts are then
+/// independent subtrees of the elimination tree, which the multifrontal
+/// factorisation processes in parallel.
+///
+/// On the lap-time KKT matrices (a ring of mesh nodes: periodic boundary
+/// conditions) the level structure from one node meets itself on the far
+/// side of the ring, and a median level cuts it into two arcs. On a chain
+/// (Bryson-Denham) it is the middle of the chain.
+///
+/// `None` when the graph is disconnected or no level with 40-60 % of the
+/// other vertices before it is small (at most an eighth of them).
+pub fn bisection_order(dim: usize, entries: &[(usize, usize)]) -> Option<Vec<usize>> {
+    if dim < 64 {
+        return None;
+    }
+    // Adjacency (CSR, both triangles, no self loops).
+    let mut deg = vec![0usize; dim + 1];
+    for &(r, c) in entries {
+        if r != c {
+            deg[r + 1] += 1;
+            deg[c + 1] += 1;
+        }
+    }
+    for i in 0..dim {
+        deg[i + 1] += deg[i];
+    }
+    let ptr = deg;
+    let mut fill = ptr.clone();
+    let mut adj = vec![0usize; ptr[dim]];
+    for &(r, c) in entries {
+        if r != c {
+            adj[fill[r]] = c;
+            fill[r] += 1;
+            adj[fill[c]] = r;
+            fill[c] += 1;
+        }
+    }
+    let mut level = vec![usize::MAX; dim];
+    let mut queue = Vec::with_capacity(dim);
+    let mut bfs = |root: usize, level: &mut Vec<usize>| -> (usize, usize) {
+        level.fill(usize::MAX);
+        queue.clear();
+        queue.push(root);
+        level[root] = 0;
+        let mut head = 0;
+        while head < queue.len() {
+            let v = queue[head];
+            head += 1;
+            for &w in &adj[ptr[v]..ptr[v + 1]] {
+                if level[w] == usize::MAX {
+                    level[w] = level[v] + 1;
+                    queue.push(w);
+                }
+            }
+        }
+        (queue.len(), *queue.last().expect("root is queued"))
+    };
+    // Two sweeps towards a pseudo-peripheral root.
+    let (reached, far) = bfs(0, &mut level);
+    if reached < dim {
+        return None;
+    }
+    bfs(far, &mut level);
+    let depth = level.iter().copied().max().unwrap_or(0) + 1;
+    let mut count = vec![0usize; depth];
+    for &l in &level {
+        count[l] += 1;
+    }
+    // The smallest level whose vertices before it are 47-53 % of the rest
+    // (40-60 % if none is small), the most balanced of those.
+    let pick = |tol: f64| {
+        let mut best: Option<(usize, usize, f64)> = None;
+        let mut below = 0usize;
+        for (l, &c) in count.iter().enumerate() {
+            let above = dim - below - c;
+            let share = below as f64 / (below + above).max(1) as f64;
+            let off = (share - 0.5).abs();
+            if off <= tol && best.is_none_or(|(_, bc, bo)| c < bc || (c == bc && off < bo)) {
+                best = Some((l, c, off));
+            }
+            below += c;
+        }
+        best.filter(|&(_, c, _)| c <= dim / 8)
+    };
+    let best = pick(0.03)
+        .filter(|&(_, c, _)| c <= dim / 64)
+        .or_else(|| pick(0.1));
+    let (sep, size, _) = best?;
+    let before: usize = count[..sep].iter().sum();
+    let after = dim - before - size;
+    if before.min(after) < dim / 4 || size > dim / 8 {
+        return None;
+    }
+    let parts: [Vec<usize>; 3] = [
+        (0..dim).filter(|&v| level[v] < sep).collect(),
+        (0..dim).filter(|&v| level[v] > sep).collect(),
+        (0..dim).filter(|&v| level[v] == sep).collect(),
+    ];
+    let mut local = vec![usize::MAX; dim];
+    let mut perm = Vec::with_capacity(dim);
+    for part in &parts {
+        for (i, &v) in part.iter().enumerate() {
+            local[v] = i;
+        }
+        let sub: Vec<(usize, usize)> = entries
+            .iter()
+            .filter(|&&(r, c)| local[r] != usize::MAX && local[c] != usize::MAX)
+            .map(|&(r, c)| (local[r], local[c]))
+            .collect();
+        perm.extend(amd_order(part.len(), &sub).into_iter().map(|i| part[i]));
+        for &v in part {
+            local[v] = usize::MAX;
+        }
+    }
+    Some(perm)
 }
 
 fn amd_order(dim: usize, entries: &[(usize, usize)]) -> Vec<usize> {

@@ -121,7 +121,7 @@ impl Relaxation {
 
 /// Multiply-adds of the partial factorisation of a front with `k` columns
 /// and `p` pattern rows (diagonal block, triangular solve, Schur update).
-fn front_flops(k: usize, p: usize) -> f64 {
+pub(crate) fn front_flops(k: usize, p: usize) -> f64 {
     let (k, p) = (k as f64, p as f64);
     k * k * k / 6.0 + p * k * k / 2.0 + k * p * (p + 1.0) / 2.0
 }
