@@ -49,7 +49,10 @@
 //!
 //! Memory: everything (factor, update stack, panels) is allocated once in
 //! [`Multifrontal::new`]; [`LdlSolver::factor`] and
-//! [`LdlSolver::solve_in_place`] allocate nothing.
+//! [`LdlSolver::solve_in_place`] allocate nothing (with the two-way split,
+//! apex's buffers, including the second task's stack and front, are
+//! allocated up front; handing the second task to rayon is rayon's own
+//! bookkeeping, which the allocation test does not cover).
 
 use pulp::{Simd, WithSimd};
 
