@@ -1,6 +1,8 @@
 //! The two-way parallel KKT factorisation (`linsolve_threads = 0`) on a lap
-//! problem (the trapezoidal point mass, where the bisection order is
-//! chosen): same lap as the sequential factorisation, both converged.
+//! problem: same lap as the sequential factorisation, both converged. The
+//! trapezoidal point mass at ds = 1 m is large enough (3e6 flops per
+//! factorisation) for the split to be taken; at 2.5 m it is not (checked
+//! with a debug print of the split when this test was written).
 
 mod pm_lap;
 
@@ -16,7 +18,7 @@ fn parallel_factorisation_finds_the_same_lap() {
         "/../../tracks/handling.kappa.csv"
     );
     let track = apex_track::load(std::path::Path::new(path)).unwrap();
-    let mesh = Mesh::from_track(&track, 2.5).unwrap();
+    let mesh = Mesh::from_track(&track, 1.0).unwrap();
     let pm = PointMass::new(&Car::default()).unwrap();
     let stages = [Stage {
         name: "pm".into(),
