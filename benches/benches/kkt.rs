@@ -8,7 +8,7 @@
 //! matrices written by
 //! `APEX_NLP_DUMP_KKT=/work/scratch/kkt/trap apex solve ...`. Missing dumps
 //! are skipped with a message. Before timing, the fill, flops and predicted
-//! cost of the AMD and the input order are printed (`APEX_KKT_TABLE=1`: a
+//! cost of the AMD, the input and the bisection order are printed (`APEX_KKT_TABLE=1`: a
 //! table of orderings x amalgamation rules with quick timings instead).
 //!
 //! Benchmarks per matrix: `factor/faer`, `solve/faer` (faer's choice of
@@ -104,7 +104,11 @@ fn quick_times<S: LdlSolver>(s: &mut S, dim: usize) -> (f64, f64) {
 
 fn describe(name: &str, m: &SymmetricTriplets) {
     if std::env::var("APEX_KKT_TABLE").is_err() {
-        for kind in [OrderingKind::Amd, OrderingKind::Natural] {
+        for kind in [
+            OrderingKind::Amd,
+            OrderingKind::Natural,
+            OrderingKind::Bisection,
+        ] {
             let perm = apex_nlp::linsolve::ordering_of(m.dim, &m.entries, kind);
             let st = analyse_ordering(m.dim, &m.entries, &perm, Relaxation::default())
                 .expect("analysis");

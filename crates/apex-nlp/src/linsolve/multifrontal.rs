@@ -171,8 +171,9 @@ impl Multifrontal {
                 // one pass (measured on the lap-time KKT matrices), but the
                 // cut may add work and change which pivots meet a zero
                 // curvature first: on Bryson-Denham (a chain, 20 % more
-                // predicted work) it took more iterations. Only a cut that
-                // costs at most 10 % more is taken.
+                // predicted work) it took more iterations (29 / 34 against
+                // 26 / 23 at N = 10 000 / 100 000). Only a cut that costs at
+                // most 10 % more is taken.
                 let bisection = partition(
                     dim,
                     entries,

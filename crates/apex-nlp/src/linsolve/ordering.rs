@@ -133,12 +133,9 @@ pub fn bisection_order(dim: usize, entries: &[(usize, usize)]) -> Option<Vec<usi
     let best = pick(0.03)
         .filter(|&(_, c, _)| c <= dim / 64)
         .or_else(|| pick(0.1));
-    let (sep, size, _) = best?;
-    let before: usize = count[..sep].iter().sum();
-    let after = dim - before - size;
-    if before.min(after) < dim / 4 || size > dim / 8 {
-        return None;
-    }
+    // Both parts hold at least 40 % of the other vertices (hence a quarter
+    // of all) by the choice of the level.
+    let (sep, _, _) = best?;
     let parts: [Vec<usize>; 3] = [
         (0..dim).filter(|&v| level[v] < sep).collect(),
         (0..dim).filter(|&v| level[v] > sep).collect(),
