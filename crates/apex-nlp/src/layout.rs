@@ -149,10 +149,57 @@ pub(crate) fn axpy(y: &mut [f64], a: f64, x: &[f64]) {
     }
 }
 
+/// `max |v_i|` (0 for an empty slice), NaN if any entry is NaN.
+///
+/// `f64::max` ignores NaN, which would let a NaN solution pass the residual
+/// test; and its NaN rules keep the compiler from vectorising the fold.
+/// Four running maxima with a plain comparison vectorise, and the NaN check
+/// rides along (`x != x`).
 pub(crate) fn amax(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+    let mut m = [0.0f64; 4];
+    let mut nan = false;
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (mi, &x) in m.iter_mut().zip(c) {
+            let a = x.abs();
+            nan |= a.is_nan();
+            *mi = if a > *mi { a } else { *mi };
+        }
+    }
+    for &x in rest {
+        let a = x.abs();
+        nan |= a.is_nan();
+        m[0] = if a > m[0] { a } else { m[0] };
+    }
+    if nan {
+        f64::NAN
+    } else {
+        m.into_iter().fold(0.0, f64::max)
+    }
 }
 
 pub(crate) fn asum(v: &[f64]) -> f64 {
     v.iter().map(|x| x.abs()).sum()
+}
+
+#[cfg(test)]
+// The maxima are entries of the input: exact equality is meant.
+#[allow(clippy::float_cmp)]
+mod tests {
+    use super::amax;
+
+    #[test]
+    fn amax_is_the_largest_magnitude_and_propagates_nan() {
+        assert_eq!(amax(&[]), 0.0);
+        let v: Vec<f64> = (0..11).map(|i| (i as f64 - 7.5) * 0.5).collect();
+        assert_eq!(amax(&v), 3.75);
+        for at in [0, 5, 10] {
+            let mut w = v.clone();
+            w[at] = f64::NAN;
+            assert!(amax(&w).is_nan(), "NaN at {at}");
+            w[at] = f64::NEG_INFINITY;
+            assert_eq!(amax(&w), f64::INFINITY);
+        }
+    }
 }

@@ -227,7 +227,8 @@ impl<W: Write> Observer for Printer<W> {
             let _ = writeln!(
                 self.out,
                 "  time {:.3} s: functions {:.3} s (f {} / g {} / grad {} / jac {} / hess {} calls), \
-                 linear algebra {:.3} s ({} factorisations {:.3} s, {} solves {:.3} s, symbolic {:.3} s)",
+                 linear algebra {:.3} s ({} factorisations {:.3} s, {} solves {:.3} s, {} residuals {:.3} s, \
+                 symbolic {:.3} s)",
                 st.total_time.as_secs_f64(),
                 st.function_time().as_secs_f64(),
                 st.objective.count,
@@ -240,6 +241,8 @@ impl<W: Write> Observer for Printer<W> {
                 st.factorization.time.as_secs_f64(),
                 st.solve.count,
                 st.solve.time.as_secs_f64(),
+                st.residual.count,
+                st.residual.time.as_secs_f64(),
                 st.symbolic.time.as_secs_f64()
             );
             if s.status == Status::LocallyInfeasible {

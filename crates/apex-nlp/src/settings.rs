@@ -264,8 +264,10 @@ pub struct Settings {
     /// and solves the two halves side by side (`cargo bench -p
     /// apex-benches --bench kkt -- /mf`: Mugello Hermite-Simpson KKT
     /// factorisation 12.7 -> 7.7 ms, trapezoidal 4.6 -> 2.3 ms). The
-    /// iterates are deterministic either way but differ in rounding, hence
-    /// in iteration counts. Default `1`.
+    /// iterates are deterministic either way (they do not depend on how
+    /// many threads the rayon pool has: with no free thread the two halves
+    /// run in turn, the arithmetic is the same) but `1` differs in
+    /// rounding, hence in iteration counts. Default `0`.
     pub linsolve_threads: usize,
     /// Simplicial or supernodal factorisation. Default [`FactorMode::Auto`].
     pub linsolve_mode: FactorMode,
@@ -365,7 +367,7 @@ impl Default for Settings {
             reg_neg_curv_test_tol: 0.0,
             reg_neg_curv_test_reg: true,
             reg_unperturbed_trial_period: 2,
-            linsolve_threads: 1,
+            linsolve_threads: 0,
             linsolve_mode: FactorMode::Auto,
             linsolve_min_refinement_steps: 0,
             linsolve_max_refinement_steps: 10,

@@ -42,6 +42,9 @@ pub struct Statistics {
     pub factorization: CallStats,
     /// Triangular solves (iterative-refinement steps included).
     pub solve: CallStats,
+    /// Products with the full primal-dual matrix: the residual test after
+    /// every solve and each iterative-refinement step.
+    pub residual: CallStats,
     /// Number of iterations spent in the restoration phase.
     pub restoration_iterations: u32,
 }
@@ -56,9 +59,10 @@ impl Statistics {
             + self.hessian.time
     }
 
-    /// Total time in the sparse linear algebra (symbolic, factor, solve).
+    /// Total time in the sparse linear algebra (symbolic, factor, solve,
+    /// residual products).
     pub fn linear_algebra_time(&self) -> Duration {
-        self.symbolic.time + self.factorization.time + self.solve.time
+        self.symbolic.time + self.factorization.time + self.solve.time + self.residual.time
     }
 }
 

@@ -89,24 +89,83 @@ pub(crate) struct Kkt {
     ldl: Backend,
     nnz: usize,
     /// Hessian entries between free variables (others are dropped).
-    hess: Vec<Entry>,
+    hess: Block,
     /// Jacobian entries of free columns in active rows.
-    jac: Vec<Entry>,
+    jac: Block,
     diag_slot: Vec<usize>,
     /// Hessian contributions to the diagonal of the last assembly; the
     /// inertia-correction retries only rewrite the diagonal on top of them.
     base_diag: Vec<f64>,
 }
 
-/// One structural entry that enters `K`: its position `k` in the user's
-/// value array, its (row, column) in `K`'s blocks and its value slot.
-/// `u32` halves the memory traffic of the per-iteration passes.
-#[derive(Clone, Copy, Debug)]
-struct Entry {
-    k: u32,
-    r: u32,
-    c: u32,
-    slot: u32,
+/// The entries of one block (Hessian or Jacobian) that enter `K`, as
+/// parallel arrays: each per-iteration pass reads only what it needs, and
+/// the products stream the user's values instead of gathering them.
+///
+/// The kept entries are runs of consecutive positions in the user's value
+/// array (entries are dropped only for fixed variables and free rows, so
+/// there are few runs); entry `i` of the arrays is the `i`-th kept value.
+/// The products with `K` in the residual test are memory-bound on large
+/// problems: this layout moves 16 bytes per entry (value, row, column)
+/// instead of the 24 of an array of `(k, row, column, slot)` records plus
+/// the gathered value. `u32` indices halve the traffic of `usize` ones.
+#[derive(Debug, Default)]
+struct Block {
+    /// `(first position in the value array, length)` of each run.
+    runs: Vec<(usize, usize)>,
+    /// `(row, column)` in `K`'s blocks.
+    rc: Vec<(u32, u32)>,
+    /// Value slot in the factorisation.
+    slot: Vec<u32>,
+}
+
+impl Block {
+    /// From `(position in the value array, row, column, position in the
+    /// entry list)` in increasing position order; `slot` maps entry-list
+    /// positions to value slots.
+    fn new(entries: &[(usize, usize, usize, usize)], slot: &[usize]) -> Result<Self, SolverError> {
+        let idx = |v: usize| -> Result<u32, SolverError> {
+            u32::try_from(v).map_err(|_| {
+                SolverError::LinearSolver(format!("index {v} exceeds the 32-bit range"))
+            })
+        };
+        let mut b = Block::default();
+        for &(k, r, c, p) in entries {
+            match b.runs.last_mut() {
+                Some((start, len)) if *start + *len == k => *len += 1,
+                _ => b.runs.push((k, 1)),
+            }
+            b.rc.push((idx(r)?, idx(c)?));
+            b.slot.push(idx(slot[p])?);
+        }
+        Ok(b)
+    }
+
+    /// Calls `f(value, row, column)` for every kept entry, in entry order.
+    #[inline(always)]
+    fn for_each(&self, vals: &[f64], mut f: impl FnMut(f64, usize, usize)) {
+        let mut i = 0;
+        for &(start, len) in &self.runs {
+            let rc = &self.rc[i..i + len];
+            for (&v, &(r, c)) in vals[start..start + len].iter().zip(rc) {
+                f(v, r as usize, c as usize);
+            }
+            i += len;
+        }
+    }
+
+    /// Calls `f(value, slot)` for every kept entry.
+    #[inline(always)]
+    fn for_each_slot(&self, vals: &[f64], mut f: impl FnMut(f64, usize)) {
+        let mut i = 0;
+        for &(start, len) in &self.runs {
+            let slots = &self.slot[i..i + len];
+            for (&v, &s) in vals[start..start + len].iter().zip(slots) {
+                f(v, s as usize);
+            }
+            i += len;
+        }
+    }
 }
 
 impl Kkt {
@@ -124,11 +183,6 @@ impl Kkt {
         for i in 0..dim {
             entries.push((i, i));
         }
-        let idx = |v: usize| -> Result<u32, SolverError> {
-            u32::try_from(v).map_err(|_| {
-                SolverError::LinearSolver(format!("index {v} exceeds the 32-bit range"))
-            })
-        };
         // (k, row, col, position in `entries`)
         let mut hess_e = Vec::with_capacity(setup.hess_rows.len());
         for (k, (&r, &c)) in setup.hess_rows.iter().zip(&setup.hess_cols).enumerate() {
@@ -151,23 +205,11 @@ impl Kkt {
             .map_err(|e| SolverError::LinearSolver(e.to_string()))?;
         let nnz = ldl.nnz();
         stats.symbolic.record(t.elapsed());
-        let map = |e: &[(usize, usize, usize, usize)]| -> Result<Vec<Entry>, SolverError> {
-            e.iter()
-                .map(|&(k, r, c, p)| {
-                    Ok(Entry {
-                        k: idx(k)?,
-                        r: idx(r)?,
-                        c: idx(c)?,
-                        slot: idx(slot[p])?,
-                    })
-                })
-                .collect()
-        };
         Ok(Self {
             n,
             m,
-            hess: map(&hess_e)?,
-            jac: map(&jac_e)?,
+            hess: Block::new(&hess_e, &slot)?,
+            jac: Block::new(&jac_e, &slot)?,
             diag_slot: slot[..dim].to_vec(),
             base_diag: vec![0.0; dim],
             nnz,
@@ -197,13 +239,9 @@ impl Kkt {
         let v = self.ldl.values_mut();
         v.fill(0.0);
         if let Some(hess) = hess {
-            for e in &self.hess {
-                v[e.slot as usize] += hess[e.k as usize];
-            }
+            self.hess.for_each_slot(hess, |h, s| v[s] += h);
         }
-        for e in &self.jac {
-            v[e.slot as usize] += jac[e.k as usize];
-        }
+        self.jac.for_each_slot(jac, |a, s| v[s] += a);
         for (b, &s) in self.base_diag.iter_mut().zip(&self.diag_slot) {
             *b = v[s];
         }
@@ -240,14 +278,12 @@ impl Kkt {
 
     /// `out += W x` for the lower-triangle Hessian values `hess`.
     pub fn hess_mv(&self, hess: &[f64], x: &[f64], out: &mut [f64]) {
-        for e in &self.hess {
-            let (r, c) = (e.r as usize, e.c as usize);
-            let h = hess[e.k as usize];
+        self.hess.for_each(hess, |h, r, c| {
             out[r] += h * x[c];
             if r != c {
                 out[c] += h * x[r];
             }
-        }
+        });
     }
 
     /// `out_c += J x` and `out_w += J^T y` in one pass over the entries
@@ -260,18 +296,26 @@ impl Kkt {
         out_c: &mut [f64],
         out_w: &mut [f64],
     ) {
-        for e in &self.jac {
-            let v = jac[e.k as usize];
-            let (r, c) = (e.r as usize, e.c as usize);
-            out_c[r] += v * x[c];
-            out_w[c] += v * y[r];
+        // Consecutive entries of one row accumulate in a register: the
+        // read-modify-write of `out_c[r]` otherwise serialises the pass.
+        let (mut row, mut acc, mut yr) = (usize::MAX, 0.0, 0.0);
+        self.jac.for_each(jac, |v, r, c| {
+            if r != row {
+                if row != usize::MAX {
+                    out_c[row] += acc;
+                }
+                (row, acc, yr) = (r, 0.0, y[r]);
+            }
+            acc += v * x[c];
+            out_w[c] += v * yr;
+        });
+        if row != usize::MAX {
+            out_c[row] += acc;
         }
     }
 
     /// `out += J^T y`.
     pub fn jac_t_mv(&self, jac: &[f64], y: &[f64], out: &mut [f64]) {
-        for e in &self.jac {
-            out[e.c as usize] += jac[e.k as usize] * y[e.r as usize];
-        }
+        self.jac.for_each(jac, |v, r, c| out[c] += v * y[r]);
     }
 }

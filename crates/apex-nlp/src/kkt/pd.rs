@@ -5,6 +5,8 @@
 //! All buffers are allocated in [`PdSystem::new`]; nothing in the iteration
 //! allocates.
 
+use std::time::Instant;
+
 use super::Kkt;
 use crate::layout::{Iterate, Layout};
 use crate::linsolve::{FactorError, Inertia};
@@ -310,7 +312,9 @@ impl PdSystem {
         self.solve_once(kkt, lay, it, rhs, sol, stats);
         let nrm_rhs = rhs.amax();
         let mut steps = 0;
+        let t = Instant::now();
         let mut ratio = self.residual_ratio(kkt, lay, it, hess, hess_diag, jac, rhs, sol, nrm_rhs);
+        stats.residual.record(t.elapsed());
         loop {
             if steps >= refine.min_steps && ratio <= refine.ratio_max {
                 break;
@@ -326,8 +330,10 @@ impl PdSystem {
             sol.axpy(1.0, &corr);
             self.corr = corr;
             steps += 1;
+            let t = Instant::now();
             let new_ratio =
                 self.residual_ratio(kkt, lay, it, hess, hess_diag, jac, rhs, sol, nrm_rhs);
+            stats.residual.record(t.elapsed());
             let stalled = new_ratio > 0.999_999_999 * ratio;
             ratio = new_ratio;
             if stalled && steps >= refine.min_steps {
@@ -359,8 +365,7 @@ impl PdSystem {
     ) -> f64 {
         let mut resid = std::mem::take(&mut self.resid);
         self.apply(kkt, lay, it, hess, hess_diag, jac, sol, &mut resid);
-        // resid = rhs - M sol, and its max-norm, in one pass.
-        let mut nrm_resid: f64 = 0.0;
+        // resid = rhs - M sol
         for (r, b) in [
             (&mut resid.w, &rhs.w),
             (&mut resid.y, &rhs.y),
@@ -369,15 +374,15 @@ impl PdSystem {
         ] {
             for (ri, bi) in r.iter_mut().zip(b.iter()) {
                 *ri = bi - *ri;
-                nrm_resid = nrm_resid.max(ri.abs());
             }
         }
+        let nrm_resid = resid.amax();
         self.resid = resid;
         let nrm_sol = sol.amax();
         let denom = nrm_sol.min(1e6 * nrm_rhs) + nrm_rhs;
         if nrm_resid == 0.0 {
             0.0
-        } else if denom == 0.0 || !nrm_sol.is_finite() {
+        } else if denom == 0.0 || !nrm_sol.is_finite() || !nrm_resid.is_finite() {
             f64::INFINITY
         } else {
             nrm_resid / denom
