@@ -6,7 +6,8 @@
 //! assembled).
 //!
 //! `cargo bench -p apex-benches --bench lap` (filter e.g. `-- nlp_calls`;
-//! `APEX_BENCH_SOLVER='linsolve_threads = 0'` passes solver options).
+//! `APEX_BENCH_SOLVER='linsolve_threads = 1'` passes solver options, here
+//! the sequential factorisation).
 
 use apex_model::{Car, PointMass, VehicleModel, qss_lap};
 use apex_nlp::Nlp;
@@ -42,7 +43,7 @@ fn case(model: ModelChoice, battery: bool, scheme: &str) -> Case {
 }
 
 /// Solver options of every case: `APEX_BENCH_SOLVER` (TOML, e.g.
-/// `linsolve_threads = 0`), default none.
+/// `linsolve_threads = 1`), default none.
 fn solver_options() -> toml::Table {
     match std::env::var("APEX_BENCH_SOLVER") {
         Ok(text) => text

@@ -29,7 +29,7 @@ fn describe(name: &str, n: usize, sol: &Solution) {
     eprintln!(
         "{name} N = {n}: {} iterations, {:.1} ms total, {:.3} ms/iteration \
          (functions {:.1} ms, factorisation {:.1} ms in {} calls, solves {:.1} ms in {} calls, \
-         symbolic {:.1} ms in {} calls)",
+         residuals {:.1} ms in {} calls, symbolic {:.1} ms in {} calls)",
         sol.iterations,
         1e3 * st.total_time.as_secs_f64(),
         1e3 * st.total_time.as_secs_f64() / it,
@@ -38,6 +38,8 @@ fn describe(name: &str, n: usize, sol: &Solution) {
         st.factorization.count,
         1e3 * st.solve.time.as_secs_f64(),
         st.solve.count,
+        1e3 * st.residual.time.as_secs_f64(),
+        st.residual.count,
         1e3 * st.symbolic.time.as_secs_f64(),
         st.symbolic.count,
     );

@@ -1,5 +1,6 @@
-//! The two-way parallel KKT factorisation (`linsolve_threads = 0`) on a lap
-//! problem: same lap as the sequential factorisation, both converged. The
+//! The two-way parallel KKT factorisation (`linsolve_threads = 0`, the
+//! default) on a lap problem: same lap as the sequential factorisation,
+//! both converged. The
 //! trapezoidal point mass at ds = 1 m is large enough (3e6 flops per
 //! factorisation) for the split to be taken; at 2.5 m it is not (checked
 //! with a debug print of the split when this test was written).
