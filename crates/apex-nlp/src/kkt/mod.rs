@@ -319,3 +319,79 @@ impl Kkt {
         self.jac.for_each(jac, |v, r, c| out[c] += v * y[r]);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Four variables, the second fixed; three rows, the last free (no
+    /// bounds): the entries of column 1 and of row 2 are dropped, so the
+    /// kept ones form several runs of the value arrays.
+    fn setup() -> Setup {
+        Setup {
+            n_full: 4,
+            m: 3,
+            x_l: vec![0.0, 1.0, f64::NEG_INFINITY, f64::NEG_INFINITY],
+            x_u: vec![f64::INFINITY, 1.0, f64::INFINITY, f64::INFINITY],
+            g_l: vec![1.0, 0.0, f64::NEG_INFINITY],
+            g_u: vec![1.0, 2.0, f64::INFINITY],
+            x0: vec![1.0; 4],
+            free: vec![0, 2, 3],
+            free_of: vec![0, NONE, 1, 2],
+            row_kind: vec![RowKind::Equality, RowKind::Inequality, RowKind::Free],
+            jac_rows: vec![0, 0, 0, 1, 1, 1, 2, 2],
+            jac_cols: vec![0, 1, 2, 1, 2, 3, 0, 3],
+            hess_rows: vec![0, 1, 2, 2, 3, 3],
+            hess_cols: vec![0, 0, 1, 2, 0, 3],
+        }
+    }
+
+    #[test]
+    fn products_match_dense_reference_with_dropped_entries() {
+        let s = setup();
+        let mut stats = Statistics::default();
+        let kkt = Kkt::new(&s, FactorMode::Auto, 1, &mut stats).expect("kkt");
+        assert!(kkt.jac.runs.len() > 1 && kkt.hess.runs.len() > 1);
+        let hess: Vec<f64> = (0..s.hess_rows.len()).map(|k| 0.5 + k as f64).collect();
+        let jac: Vec<f64> = (0..s.jac_rows.len())
+            .map(|k| 1.0 - 0.3 * k as f64)
+            .collect();
+        let (n, m) = (s.free.len(), s.m);
+        // Dense W (free variables) and J (active rows, free columns).
+        let mut w = vec![vec![0.0; n]; n];
+        for (k, (&r, &c)) in s.hess_rows.iter().zip(&s.hess_cols).enumerate() {
+            let (fr, fc) = (s.free_of[r], s.free_of[c]);
+            if fr != NONE && fc != NONE {
+                w[fr][fc] += hess[k];
+                if fr != fc {
+                    w[fc][fr] += hess[k];
+                }
+            }
+        }
+        let mut a = vec![vec![0.0; n]; m];
+        for (k, (&i, &j)) in s.jac_rows.iter().zip(&s.jac_cols).enumerate() {
+            if s.free_of[j] != NONE && s.row_kind[i] != RowKind::Free {
+                a[i][s.free_of[j]] += jac[k];
+            }
+        }
+        let x = [0.7, -1.3, 2.1];
+        let y = [0.4, -0.9, 5.0];
+        let mut wx = vec![0.0; n];
+        kkt.hess_mv(&hess, &x, &mut wx);
+        let (mut jx, mut jty) = (vec![0.0; m], vec![0.0; n]);
+        kkt.jac_mv_both(&jac, &x, &y, &mut jx, &mut jty);
+        let mut jty2 = vec![0.0; n];
+        kkt.jac_t_mv(&jac, &y, &mut jty2);
+        for i in 0..n {
+            let wx_ref: f64 = (0..n).map(|j| w[i][j] * x[j]).sum();
+            let jty_ref: f64 = (0..m).map(|r| a[r][i] * y[r]).sum();
+            assert!((wx[i] - wx_ref).abs() < 1e-14, "W x [{i}]");
+            assert!((jty[i] - jty_ref).abs() < 1e-14, "J^T y [{i}]");
+            assert!((jty2[i] - jty_ref).abs() < 1e-14, "J^T y [{i}] alone");
+        }
+        for r in 0..m {
+            let jx_ref: f64 = (0..n).map(|j| a[r][j] * x[j]).sum();
+            assert!((jx[r] - jx_ref).abs() < 1e-14, "J x [{r}]");
+        }
+    }
+}

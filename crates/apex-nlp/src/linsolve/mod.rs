@@ -76,52 +76,46 @@ pub trait LdlSolver {
 /// Compressed-column pattern of one triangle, built from `(row, col)`
 /// pairs already in that triangle; returns `(col_ptr, row_idx, slot)` where
 /// `slot[k]` is the position of entry `k` (duplicates share a slot). Rows are
-/// sorted within columns. Counting sort: `O(nnz + dim)`.
+/// sorted within columns.
+///
+/// One counting pass by column scatters `(row, k)` pairs, each column's few
+/// pairs are sorted in place, and a last pass merges duplicates: two passes
+/// with scattered writes instead of the three of a row-then-column counting
+/// sort (the symbolic analysis calls this once per candidate ordering, on
+/// every entry of the KKT matrix). `O(nnz log(nnz per column) + dim)`.
 pub(crate) fn csc_from_entries(
     dim: usize,
     entries: &[(usize, usize)],
 ) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
-    // Bucket by column, then by row within each column (two stable passes).
-    let mut by_row = vec![0usize; dim + 1];
-    for &(r, _) in entries {
-        by_row[r + 1] += 1;
-    }
-    for i in 0..dim {
-        by_row[i + 1] += by_row[i];
-    }
-    let mut order_r = vec![0usize; entries.len()];
-    for (k, &(r, _)) in entries.iter().enumerate() {
-        order_r[by_row[r]] = k;
-        by_row[r] += 1;
-    }
-    let mut by_col = vec![0usize; dim + 1];
+    let mut ptr = vec![0usize; dim + 1];
     for &(_, c) in entries {
-        by_col[c + 1] += 1;
+        ptr[c + 1] += 1;
     }
     for j in 0..dim {
-        by_col[j + 1] += by_col[j];
+        ptr[j + 1] += ptr[j];
     }
-    let mut order = vec![0usize; entries.len()];
-    for &k in &order_r {
-        let c = entries[k].1;
-        order[by_col[c]] = k;
-        by_col[c] += 1;
+    let mut next = ptr.clone();
+    let mut by_col = vec![(0usize, 0usize); entries.len()];
+    for (k, &(r, c)) in entries.iter().enumerate() {
+        by_col[next[c]] = (r, k);
+        next[c] += 1;
     }
     let mut col_ptr = vec![0usize; dim + 1];
     let mut row_idx = Vec::with_capacity(entries.len());
     let mut slot = vec![0usize; entries.len()];
-    let mut last: Option<(usize, usize)> = None;
-    for &k in &order {
-        let (r, c) = entries[k];
-        if last != Some((r, c)) {
-            row_idx.push(r);
-            col_ptr[c + 1] += 1;
-            last = Some((r, c));
+    for c in 0..dim {
+        let col = &mut by_col[ptr[c]..ptr[c + 1]];
+        // (row, k) pairs are distinct: an unstable sort is a stable sort by row.
+        col.sort_unstable();
+        let mut last = usize::MAX;
+        for &(r, k) in col.iter() {
+            if r != last {
+                row_idx.push(r);
+                last = r;
+            }
+            slot[k] = row_idx.len() - 1;
         }
-        slot[k] = row_idx.len() - 1;
-    }
-    for j in 0..dim {
-        col_ptr[j + 1] += col_ptr[j];
+        col_ptr[c + 1] = row_idx.len();
     }
     (col_ptr, row_idx, slot)
 }
