@@ -104,16 +104,34 @@ fn quick_times<S: LdlSolver>(s: &mut S, dim: usize) -> (f64, f64) {
 
 fn describe(name: &str, m: &SymmetricTriplets) {
     if std::env::var("APEX_KKT_TABLE").is_err() {
-        for kind in [
-            OrderingKind::Amd,
-            OrderingKind::Natural,
-            OrderingKind::Bisection,
-        ] {
-            let perm = apex_nlp::linsolve::ordering_of(m.dim, &m.entries, kind);
+        // The candidates the solver's symbolic analysis compares: AMD, the
+        // input order, and both orders of the bisection's parts.
+        let mut candidates = vec![
+            (
+                "Amd".to_string(),
+                apex_nlp::linsolve::ordering_of(m.dim, &m.entries, OrderingKind::Amd),
+            ),
+            (
+                "Natural".to_string(),
+                apex_nlp::linsolve::ordering_of(m.dim, &m.entries, OrderingKind::Natural),
+            ),
+        ];
+        for (i, perm) in apex_nlp::linsolve::bisection_orders(m.dim, &m.entries)
+            .into_iter()
+            .enumerate()
+        {
+            let which = if i == 0 {
+                "parts alone"
+            } else {
+                "separator clique"
+            };
+            candidates.push((format!("Bisection ({which})"), perm));
+        }
+        for (kind, perm) in candidates {
             let st = analyse_ordering(m.dim, &m.entries, &perm, Relaxation::default())
                 .expect("analysis");
             eprintln!(
-                "{name}: dim {}, {kind:?}: nnz(L) {}, stored {}, supernodes {}, \
+                "{name}: dim {}, {kind}: nnz(L) {}, stored {}, supernodes {}, \
                  flops {:.3e}, update volume {:.3e}, predicted cost {:.3e}",
                 m.dim,
                 st.nnz_l,

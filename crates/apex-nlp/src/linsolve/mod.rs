@@ -36,7 +36,7 @@ pub mod synthetic;
 pub use backend::{Backend, BackendError};
 pub use faer_ldl::FaerLdl;
 pub use multifrontal::{Multifrontal, analyse_ordering};
-pub use ordering::{OrderingKind, order as ordering_of};
+pub use ordering::{OrderingKind, bisection_orders, order as ordering_of};
 pub use symbolic::{FactorStats, Relaxation, SymbolicError as AnalysisError};
 
 /// Number of positive, negative and zero pivots of an `L D L^T` factor, i.e.

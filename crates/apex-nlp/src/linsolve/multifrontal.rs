@@ -58,7 +58,7 @@ use pulp::{Simd, WithSimd};
 
 use super::kernels::{Update, axpy_neg, dot, update};
 use super::mm::{DumpRequest, write_matrix_market};
-use super::ordering::{OrderingKind, order};
+use super::ordering::{OrderingKind, bisection_orders, order};
 use super::symbolic::{
     FactorStats, Relaxation, Symbolic, SymbolicError, analyse, finish, partition,
 };
@@ -174,14 +174,19 @@ impl Multifrontal {
                 // predicted work) it took more iterations (29 / 34 against
                 // 26 / 23 at N = 10 000 / 100 000). Only a cut that costs at
                 // most 10 % more is taken.
-                let bisection = partition(
-                    dim,
-                    entries,
-                    &order(dim, entries, OrderingKind::Bisection),
-                    relax,
-                )?;
-                if bisection.stats.cost() <= 1.1 * part.stats.cost() {
-                    part = bisection;
+                // The cut comes with two orders of its parts
+                // (`bisection_orders`); the cheaper is the candidate.
+                let mut cut = None;
+                for perm in bisection_orders(dim, entries) {
+                    let p = partition(dim, entries, &perm, relax)?;
+                    if cut.as_ref().is_none_or(|c: &super::symbolic::Partition| {
+                        p.stats.cost() < c.stats.cost()
+                    }) {
+                        cut = Some(p);
+                    }
+                }
+                if let Some(cut) = cut.filter(|c| c.stats.cost() <= 1.1 * part.stats.cost()) {
+                    part = cut;
                 }
             }
             let (sym, slot) = finish(part, entries)?;
@@ -943,9 +948,9 @@ mod tests {
     }
 
     /// The two-way parallel factorisation of a bisection-ordered ring (the
-    /// lap-time KKT structure) and of a chain: same factor bit for bit as
-    /// the sequential pass over the same analysis, same inertia, solution
-    /// as accurate.
+    /// lap-time KKT structure) and of a chain, with both orders of the
+    /// parts: same factor bit for bit as the sequential pass over the same
+    /// analysis, same inertia, solution as accurate.
     #[test]
     fn parallel_split_matches_sequential() {
         for (nodes, periodic, shift) in [(400, true, 4.0), (400, false, 4.0), (300, true, -1.0)] {
@@ -956,30 +961,47 @@ mod tests {
                 ..Default::default()
             }
             .build();
-            let perm = super::super::ordering::order(m.dim, &m.entries, OrderingKind::Bisection);
-            let (sym_p, slot) =
-                analyse(m.dim, &m.entries, &perm, Relaxation::default()).expect("analysis");
-            let (sym_s, _) =
-                analyse(m.dim, &m.entries, &perm, Relaxation::default()).expect("analysis");
-            let (mut par, _) = Multifrontal::from_symbolic(sym_p, slot.clone(), &m.entries, true);
-            let (mut seq, _) = Multifrontal::from_symbolic(sym_s, slot.clone(), &m.entries, false);
-            let (a, b) = par.parallel_shares().expect("the bisection order splits");
-            assert!(a > 0.2 && b > 0.2, "shares {a} {b}");
-            load(&mut par, &slot, &m.values);
-            load(&mut seq, &slot, &m.values);
-            let ip = par.factor().expect("parallel factor");
-            let is = seq.factor().expect("sequential factor");
-            assert_eq!(ip, is);
-            assert!(par.l == seq.l && par.d == seq.d, "factors differ");
-            let rhs: Vec<f64> = (0..m.dim).map(|i| (0.7 * i as f64).sin()).collect();
-            let (mut xp, mut xs) = (rhs.clone(), rhs.clone());
-            par.solve_in_place(&mut xp);
-            seq.solve_in_place(&mut xs);
-            // The rounding differs (the top rows sum the two halves'
-            // contributions separately): compare residuals, not solutions.
-            let (rp, rs) = (residual(&m, &xp, &rhs), residual(&m, &xs, &rhs));
-            assert!(rp <= 10.0 * rs.max(1e-15), "residual {rp:e} against {rs:e}");
+            let orders = bisection_orders(m.dim, &m.entries);
+            assert_eq!(orders.len(), 2, "parts alone and with the separator clique");
+            for (variant, perm) in orders.iter().enumerate() {
+                let mut seen = vec![false; m.dim];
+                for &v in perm {
+                    assert!(!seen[v], "not a permutation");
+                    seen[v] = true;
+                }
+                assert_eq!(perm.len(), m.dim);
+                check_split(&m, perm, variant == 0);
+            }
         }
+    }
+
+    /// For one order: the split (required with `must_split`) gives the
+    /// sequential factor bit for bit and as accurate a solution.
+    fn check_split(m: &super::super::mm::SymmetricTriplets, perm: &[usize], must_split: bool) {
+        let (sym_p, slot) =
+            analyse(m.dim, &m.entries, perm, Relaxation::default()).expect("analysis");
+        let (sym_s, _) = analyse(m.dim, &m.entries, perm, Relaxation::default()).expect("analysis");
+        let (mut par, _) = Multifrontal::from_symbolic(sym_p, slot.clone(), &m.entries, true);
+        let (mut seq, _) = Multifrontal::from_symbolic(sym_s, slot.clone(), &m.entries, false);
+        let Some((a, b)) = par.parallel_shares() else {
+            assert!(!must_split, "the bisection order splits");
+            return;
+        };
+        assert!(a > 0.2 && b > 0.2, "shares {a} {b}");
+        load(&mut par, &slot, &m.values);
+        load(&mut seq, &slot, &m.values);
+        let ip = par.factor().expect("parallel factor");
+        let is = seq.factor().expect("sequential factor");
+        assert_eq!(ip, is);
+        assert!(par.l == seq.l && par.d == seq.d, "factors differ");
+        let rhs: Vec<f64> = (0..m.dim).map(|i| (0.7 * i as f64).sin()).collect();
+        let (mut xp, mut xs) = (rhs.clone(), rhs.clone());
+        par.solve_in_place(&mut xp);
+        seq.solve_in_place(&mut xs);
+        // The rounding differs (the top rows sum the two halves'
+        // contributions separately): compare residuals, not solutions.
+        let (rp, rs) = (residual(m, &xp, &rhs), residual(m, &xs, &rhs));
+        assert!(rp <= 10.0 * rs.max(1e-15), "residual {rp:e} against {rs:e}");
     }
 
     #[test]

@@ -23,7 +23,7 @@ pub enum OrderingKind {
     /// for the trapezoidal scheme and AMD for Hermite-Simpson.
     Cheapest,
     /// One level of nested dissection, then AMD on each part
-    /// (`bisection_order`): two independent subtrees for the two-way
+    /// ([`bisection_orders`], the first): two independent subtrees for the two-way
     /// parallel factorisation. Falls back to AMD when the graph has no
     /// balanced level separator.
     Bisection,
@@ -36,9 +36,10 @@ pub fn order(dim: usize, entries: &[(usize, usize)], kind: OrderingKind) -> Vec<
     match kind {
         OrderingKind::Natural => (0..dim).collect(),
         OrderingKind::Amd | OrderingKind::Cheapest => amd_order(dim, entries),
-        OrderingKind::Bisection => {
-            bisection_order(dim, entries).unwrap_or_else(|| amd_order(dim, entries))
-        }
+        OrderingKind::Bisection => bisection_orders(dim, entries)
+            .into_iter()
+            .next()
+            .unwrap_or_else(|| amd_order(dim, entries)),
     }
 }
 
@@ -55,9 +56,91 @@ pub fn order(dim: usize, entries: &[(usize, usize)], kind: OrderingKind) -> Vec<
 /// side of the ring, and a median level cuts it into two arcs. On a chain
 /// (Bryson-Denham) it is the middle of the chain.
 ///
-/// `None` when the graph is disconnected or no level with 40-60 % of the
-/// other vertices before it is small (at most an eighth of them).
-pub fn bisection_order(dim: usize, entries: &[(usize, usize)]) -> Option<Vec<usize>> {
+/// Each part is ordered by AMD in two ways, both returned (empty when the
+/// graph is disconnected or no level with 40-60 % of the other vertices
+/// before it is small, at most an eighth of them):
+///
+/// 1. the part alone;
+/// 2. the part with the separator attached as a clique, the separator then
+///    dropped from the order (an approximation of constrained AMD, which
+///    faer lacks, when the separator has at most [`MAX_CLIQUE`] vertices).
+///    AMD on the part alone does not see that both ends of an arc touch
+///    the separator, and how its order carries the separator's rows
+///    through the arc's fronts is then up to its tie-breaking: on the
+///    Hermite-Simpson Mugello KKT matrix the two arcs, which cost the same
+///    alone (1.03e7 and 1.08e7 flops), took 41 % and 59 % of the work in
+///    place, and the cut cost 5.12e7 against 4.82e7 for AMD on the whole
+///    matrix; with the clique 49 % / 51 % and 4.72e7. On the trapezoidal
+///    matrix the part alone is better (1.62e7 against 2.00e7), so the
+///    symbolic analysis keeps the cheaper ([`super::Multifrontal::new_with`]).
+pub fn bisection_orders(dim: usize, entries: &[(usize, usize)]) -> Vec<Vec<usize>> {
+    let Some(parts) = level_cut(dim, entries) else {
+        return Vec::new();
+    };
+    let mut orders = vec![order_parts(dim, entries, &parts, false)];
+    if parts[2].len() <= MAX_CLIQUE {
+        orders.push(order_parts(dim, entries, &parts, true));
+    }
+    orders
+}
+
+/// Largest separator attached as a clique by [`bisection_orders`] (its
+/// `s (s - 1) / 2` edges join each part's AMD graph).
+const MAX_CLIQUE: usize = 512;
+
+/// `[first, second, separator]` ordered one after the other, each part by
+/// AMD (with `clique`, seeing the separator as a clique; see
+/// [`bisection_orders`]), the separator by AMD alone.
+fn order_parts(
+    dim: usize,
+    entries: &[(usize, usize)],
+    parts: &[Vec<usize>; 3],
+    clique: bool,
+) -> Vec<usize> {
+    let mut local = vec![usize::MAX; dim];
+    let mut perm = Vec::with_capacity(dim);
+    let sep = &parts[2];
+    for (i, part) in parts.iter().enumerate() {
+        let np = part.len();
+        let attach = clique && i < 2;
+        for (j, &v) in part.iter().enumerate() {
+            local[v] = j;
+        }
+        if attach {
+            for (j, &v) in sep.iter().enumerate() {
+                local[v] = np + j;
+            }
+        }
+        let mut sub: Vec<(usize, usize)> = entries
+            .iter()
+            .filter(|&&(r, c)| local[r] != usize::MAX && local[c] != usize::MAX)
+            .map(|&(r, c)| (local[r], local[c]))
+            .collect();
+        let n_sub = if attach {
+            for a in 0..sep.len() {
+                sub.extend((0..a).map(|b| (np + b, np + a)));
+            }
+            np + sep.len()
+        } else {
+            np
+        };
+        perm.extend(
+            amd_order(n_sub, &sub)
+                .into_iter()
+                .filter(|&j| j < np)
+                .map(|j| part[j]),
+        );
+        for &v in part.iter().chain(sep) {
+            local[v] = usize::MAX;
+        }
+    }
+    perm
+}
+
+/// The vertices before, after and in the separating level of a
+/// breadth-first level structure from a pseudo-peripheral root (see
+/// [`bisection_orders`]).
+fn level_cut(dim: usize, entries: &[(usize, usize)]) -> Option<[Vec<usize>; 3]> {
     if dim < 64 {
         return None;
     }
@@ -136,28 +219,11 @@ pub fn bisection_order(dim: usize, entries: &[(usize, usize)]) -> Option<Vec<usi
     // Both parts hold at least 40 % of the other vertices (hence a quarter
     // of all) by the choice of the level.
     let (sep, _, _) = best?;
-    let parts: [Vec<usize>; 3] = [
+    Some([
         (0..dim).filter(|&v| level[v] < sep).collect(),
         (0..dim).filter(|&v| level[v] > sep).collect(),
         (0..dim).filter(|&v| level[v] == sep).collect(),
-    ];
-    let mut local = vec![usize::MAX; dim];
-    let mut perm = Vec::with_capacity(dim);
-    for part in &parts {
-        for (i, &v) in part.iter().enumerate() {
-            local[v] = i;
-        }
-        let sub: Vec<(usize, usize)> = entries
-            .iter()
-            .filter(|&&(r, c)| local[r] != usize::MAX && local[c] != usize::MAX)
-            .map(|&(r, c)| (local[r], local[c]))
-            .collect();
-        perm.extend(amd_order(part.len(), &sub).into_iter().map(|i| part[i]));
-        for &v in part {
-            local[v] = usize::MAX;
-        }
-    }
-    Some(perm)
+    ])
 }
 
 fn amd_order(dim: usize, entries: &[(usize, usize)]) -> Vec<usize> {
