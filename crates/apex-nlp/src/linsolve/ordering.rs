@@ -63,7 +63,7 @@ pub fn order(dim: usize, entries: &[(usize, usize)], kind: OrderingKind) -> Vec<
 /// 1. the part alone;
 /// 2. the part with the separator attached as a clique, the separator then
 ///    dropped from the order (an approximation of constrained AMD, which
-///    faer lacks, when the separator has at most [`MAX_CLIQUE`] vertices).
+///    faer lacks, when the separator has at most 512 vertices).
 ///    AMD on the part alone does not see that both ends of an arc touch
 ///    the separator, and how its order carries the separator's rows
 ///    through the arc's fronts is then up to its tie-breaking: on the
