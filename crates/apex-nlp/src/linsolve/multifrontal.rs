@@ -58,7 +58,7 @@ use pulp::{Simd, WithSimd};
 
 use super::kernels::{Update, axpy_neg, dot, update};
 use super::mm::{DumpRequest, write_matrix_market};
-use super::ordering::{BisectionCut, OrderingKind, order};
+use super::ordering::{OrderingKind, bisection_orders, order};
 use super::symbolic::{
     FactorStats, Relaxation, Symbolic, SymbolicError, analyse, finish, partition,
 };
@@ -173,24 +173,20 @@ impl Multifrontal {
                 // curvature first: on Bryson-Denham (a chain, 20 % more
                 // predicted work) it took more iterations (29 / 34 against
                 // 26 / 23 at N = 10 000 / 100 000). Only a cut that costs at
-                // most 10 % more is taken. The parts alone are tried first;
-                // only an admissible cut is also tried with the separator
-                // as a clique (`bisection_orders`), the cheaper kept: on
-                // Bryson-Denham at N = 100 000, where the cut is not
-                // admissible, that second order cost 0.2 s of symbolic
-                // analysis for nothing.
-                if let Some(cut) = BisectionCut::new(dim, entries) {
-                    let perm = cut.order(dim, entries, false).expect("the plain order");
-                    let plain = partition(dim, entries, &perm, relax)?;
-                    if plain.stats.cost() <= 1.1 * part.stats.cost() {
-                        part = plain;
-                        if let Some(perm) = cut.order(dim, entries, true) {
-                            let clique = partition(dim, entries, &perm, relax)?;
-                            if clique.stats.cost() < part.stats.cost() {
-                                part = clique;
-                            }
-                        }
+                // most 10 % more is taken.
+                // The cut comes with two orders of its parts
+                // (`bisection_orders`); the cheaper is the candidate.
+                let mut cut = None;
+                for perm in bisection_orders(dim, entries) {
+                    let p = partition(dim, entries, &perm, relax)?;
+                    if cut.as_ref().is_none_or(|c: &super::symbolic::Partition| {
+                        p.stats.cost() < c.stats.cost()
+                    }) {
+                        cut = Some(p);
                     }
+                }
+                if let Some(cut) = cut.filter(|c| c.stats.cost() <= 1.1 * part.stats.cost()) {
+                    part = cut;
                 }
             }
             let (sym, slot) = finish(part, entries)?;
@@ -965,7 +961,7 @@ mod tests {
                 ..Default::default()
             }
             .build();
-            let orders = super::super::ordering::bisection_orders(m.dim, &m.entries);
+            let orders = bisection_orders(m.dim, &m.entries);
             assert_eq!(orders.len(), 2, "parts alone and with the separator clique");
             for (variant, perm) in orders.iter().enumerate() {
                 let mut seen = vec![false; m.dim];

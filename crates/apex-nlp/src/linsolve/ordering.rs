@@ -74,39 +74,14 @@ pub fn order(dim: usize, entries: &[(usize, usize)], kind: OrderingKind) -> Vec<
 ///    matrix the part alone is better (1.62e7 against 2.00e7), so the
 ///    symbolic analysis keeps the cheaper ([`super::Multifrontal::new_with`]).
 pub fn bisection_orders(dim: usize, entries: &[(usize, usize)]) -> Vec<Vec<usize>> {
-    let Some(cut) = BisectionCut::new(dim, entries) else {
+    let Some(parts) = level_cut(dim, entries) else {
         return Vec::new();
     };
-    [false, true]
-        .into_iter()
-        .filter_map(|clique| cut.order(dim, entries, clique))
-        .collect()
-}
-
-/// The level cut of [`bisection_orders`], from which either order of the
-/// parts is built on demand (the symbolic analysis builds the clique
-/// order only when the plain one is admissible).
-pub(crate) struct BisectionCut {
-    parts: [Vec<usize>; 3],
-}
-
-impl BisectionCut {
-    /// `None` if the graph has no cut (see [`bisection_orders`]).
-    pub(crate) fn new(dim: usize, entries: &[(usize, usize)]) -> Option<Self> {
-        level_cut(dim, entries).map(|parts| Self { parts })
+    let mut orders = vec![order_parts(dim, entries, &parts, false)];
+    if parts[2].len() <= MAX_CLIQUE {
+        orders.push(order_parts(dim, entries, &parts, true));
     }
-
-    /// The parts alone (`clique = false`) or seeing the separator as a
-    /// clique (`None` if the separator is too large for that).
-    pub(crate) fn order(
-        &self,
-        dim: usize,
-        entries: &[(usize, usize)],
-        clique: bool,
-    ) -> Option<Vec<usize>> {
-        (!clique || self.parts[2].len() <= MAX_CLIQUE)
-            .then(|| order_parts(dim, entries, &self.parts, clique))
-    }
+    orders
 }
 
 /// Largest separator attached as a clique by [`bisection_orders`] (its
