@@ -36,10 +36,12 @@ pub fn order(dim: usize, entries: &[(usize, usize)], kind: OrderingKind) -> Vec<
     match kind {
         OrderingKind::Natural => (0..dim).collect(),
         OrderingKind::Amd | OrderingKind::Cheapest => amd_order(dim, entries),
-        OrderingKind::Bisection => bisection_orders(dim, entries)
-            .into_iter()
-            .next()
-            .unwrap_or_else(|| amd_order(dim, entries)),
+        // The first of `bisection_orders` (parts alone), without building
+        // the second.
+        OrderingKind::Bisection => match level_cut(dim, entries) {
+            Some(parts) => order_parts(dim, entries, &parts, false),
+            None => amd_order(dim, entries),
+        },
     }
 }
 
