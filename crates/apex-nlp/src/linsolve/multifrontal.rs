@@ -55,12 +55,13 @@
 //! bookkeeping, which the allocation test does not cover).
 
 use pulp::{Simd, WithSimd};
+use rayon::prelude::*;
 
 use super::kernels::{Update, axpy_neg, dot, update};
 use super::mm::{DumpRequest, write_matrix_market};
 use super::ordering::{OrderingKind, bisection_orders, order};
 use super::symbolic::{
-    FactorStats, Relaxation, Symbolic, SymbolicError, analyse, finish, partition,
+    FactorStats, Partition, Relaxation, Symbolic, SymbolicError, analyse, finish, partition,
 };
 use super::{FactorError, Inertia, LdlSolver};
 
@@ -154,40 +155,53 @@ impl Multifrontal {
             // Only the partitions (near-linear) are compared: the patterns
             // of a poor candidate cost O(nnz(L)), quadratic e.g. for the
             // input order of a matrix with a dense row eliminated early.
-            let amd = partition(dim, entries, &order(dim, entries, OrderingKind::Amd), relax)?;
-            let natural = partition(
-                dim,
-                entries,
-                &order(dim, entries, OrderingKind::Natural),
-                relax,
-            )?;
-            let mut part = if natural.stats.cost() < amd.stats.cost() {
-                natural
-            } else {
-                amd
+            // The candidates are independent and computed side by side on
+            // the rayon pool (the same choice as one after the other; on
+            // the lap-time KKT matrices AMD and the cut each take about
+            // half of the analysis).
+            let whole = || -> Result<Partition, SymbolicError> {
+                let amd = partition(dim, entries, &order(dim, entries, OrderingKind::Amd), relax)?;
+                let natural = partition(
+                    dim,
+                    entries,
+                    &order(dim, entries, OrderingKind::Natural),
+                    relax,
+                )?;
+                Ok(if natural.stats.cost() < amd.stats.cost() {
+                    natural
+                } else {
+                    amd
+                })
             };
-            if parallel {
-                // Two subtrees side by side run in 0.5-0.7 of the time of
-                // one pass (measured on the lap-time KKT matrices), but the
-                // cut may add work and change which pivots meet a zero
-                // curvature first: on Bryson-Denham (a chain, 20 % more
-                // predicted work) it took more iterations (29 / 34 against
-                // 26 / 23 at N = 10 000 / 100 000). Only a cut that costs at
-                // most 10 % more is taken.
-                // The cut comes with two orders of its parts
-                // (`bisection_orders`); the cheaper is the candidate.
-                let mut cut = None;
-                for perm in bisection_orders(dim, entries) {
-                    let p = partition(dim, entries, &perm, relax)?;
-                    if cut.as_ref().is_none_or(|c: &super::symbolic::Partition| {
-                        p.stats.cost() < c.stats.cost()
-                    }) {
-                        cut = Some(p);
+            // Two subtrees side by side run in 0.5-0.7 of the time of one
+            // pass (measured on the lap-time KKT matrices), but the cut may
+            // add work and change which pivots meet a zero curvature first:
+            // on Bryson-Denham (a chain, 20 % more predicted work) it took
+            // more iterations (29 / 34 against 26 / 23 at N = 10 000 /
+            // 100 000). Only a cut that costs at most 10 % more is taken.
+            // The cut comes with two orders of its parts
+            // (`bisection_orders`); the cheaper is the candidate (the first
+            // of equals).
+            let cut = || -> Result<Option<Partition>, SymbolicError> {
+                if !parallel {
+                    return Ok(None);
+                }
+                let candidates: Vec<Partition> = bisection_orders(dim, entries)
+                    .par_iter()
+                    .map(|perm| partition(dim, entries, perm, relax))
+                    .collect::<Result<_, _>>()?;
+                Ok(candidates.into_iter().reduce(|best, p| {
+                    if p.stats.cost() < best.stats.cost() {
+                        p
+                    } else {
+                        best
                     }
-                }
-                if let Some(cut) = cut.filter(|c| c.stats.cost() <= 1.1 * part.stats.cost()) {
-                    part = cut;
-                }
+                }))
+            };
+            let (whole, cut) = rayon::join(whole, cut);
+            let mut part = whole?;
+            if let Some(cut) = cut?.filter(|c| c.stats.cost() <= 1.1 * part.stats.cost()) {
+                part = cut;
             }
             let (sym, slot) = finish(part, entries)?;
             return Ok(Self::from_symbolic(sym, slot, entries, parallel));

@@ -79,11 +79,15 @@ pub fn bisection_orders(dim: usize, entries: &[(usize, usize)]) -> Vec<Vec<usize
     let Some(parts) = level_cut(dim, entries) else {
         return Vec::new();
     };
-    let mut orders = vec![order_parts(dim, entries, &parts, false)];
     if parts[2].len() <= MAX_CLIQUE {
-        orders.push(order_parts(dim, entries, &parts, true));
+        let (plain, clique) = rayon::join(
+            || order_parts(dim, entries, &parts, false),
+            || order_parts(dim, entries, &parts, true),
+        );
+        vec![plain, clique]
+    } else {
+        vec![order_parts(dim, entries, &parts, false)]
     }
-    orders
 }
 
 /// Largest separator attached as a clique by [`bisection_orders`] (its
