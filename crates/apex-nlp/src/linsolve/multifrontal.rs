@@ -158,15 +158,13 @@ impl Multifrontal {
             // The candidates are independent and computed side by side on
             // the rayon pool (the same choice as one after the other; on
             // the lap-time KKT matrices AMD and the cut each take about
-            // half of the analysis).
+            // half of the analysis, on the brachistochrone, which has no
+            // cut, AMD two thirds and the natural order one third).
             let whole = || -> Result<Partition, SymbolicError> {
-                let amd = partition(dim, entries, &order(dim, entries, OrderingKind::Amd), relax)?;
-                let natural = partition(
-                    dim,
-                    entries,
-                    &order(dim, entries, OrderingKind::Natural),
-                    relax,
-                )?;
+                let of = |kind| partition(dim, entries, &order(dim, entries, kind), relax);
+                let (amd, natural) =
+                    rayon::join(|| of(OrderingKind::Amd), || of(OrderingKind::Natural));
+                let (amd, natural) = (amd?, natural?);
                 Ok(if natural.stats.cost() < amd.stats.cost() {
                     natural
                 } else {
