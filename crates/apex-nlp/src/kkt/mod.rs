@@ -93,9 +93,12 @@ pub(crate) struct Kkt {
     /// Jacobian entries of free columns in active rows.
     jac: Block,
     diag_slot: Vec<usize>,
-    /// Hessian contributions to the diagonal of the last assembly; the
-    /// inertia-correction retries only rewrite the diagonal on top of them.
+    /// Hessian contributions to the diagonal of the last assembly, for
+    /// backends that write the shifted diagonal into the values
+    /// ([`Backend::needs_base_diagonal`]; empty otherwise).
     base_diag: Vec<f64>,
+    /// The diagonal shift of the last factorisation (`diag_x`, `diag_c`).
+    shift: Vec<f64>,
 }
 
 /// The entries of one block (Hessian or Jacobian) that enter `K`, as
@@ -211,7 +214,12 @@ impl Kkt {
             hess: Block::new(&hess_e, &slot)?,
             jac: Block::new(&jac_e, &slot)?,
             diag_slot: slot[..dim].to_vec(),
-            base_diag: vec![0.0; dim],
+            base_diag: if ldl.needs_base_diagonal() {
+                vec![0.0; dim]
+            } else {
+                Vec::new()
+            },
+            shift: vec![0.0; dim],
             nnz,
             ldl,
         })
@@ -242,29 +250,28 @@ impl Kkt {
             self.hess.for_each_slot(hess, |h, s| v[s] += h);
         }
         self.jac.for_each_slot(jac, |a, s| v[s] += a);
+        // empty unless the backend needs it
         for (b, &s) in self.base_diag.iter_mut().zip(&self.diag_slot) {
             *b = v[s];
         }
     }
 
-    /// Sets the diagonal of the assembled `K` to its Hessian part plus
-    /// `diag_x` (first `n`) and `diag_c` (last `m`), and factorises.
+    /// Factorises the assembled `K` with `diag_x` (first `n`) and `diag_c`
+    /// (last `m`) added to its diagonal. The inertia-correction retries call
+    /// this again with other shifts on the same assembly.
     pub fn factor(
         &mut self,
         diag_x: &[f64],
         diag_c: &[f64],
         stats: &mut Statistics,
     ) -> Result<Inertia, FactorError> {
-        let n = self.n;
-        let v = self.ldl.values_mut();
-        for (i, &d) in diag_x.iter().enumerate() {
-            v[self.diag_slot[i]] = self.base_diag[i] + d;
-        }
-        for (i, &d) in diag_c.iter().enumerate() {
-            v[self.diag_slot[n + i]] = self.base_diag[n + i] + d;
-        }
+        let (sx, sc) = self.shift.split_at_mut(self.n);
+        sx.copy_from_slice(diag_x);
+        sc.copy_from_slice(diag_c);
         let t = Instant::now();
-        let r = self.ldl.factor();
+        let r = self
+            .ldl
+            .factor_shifted(&self.shift, &self.diag_slot, &self.base_diag);
         stats.factorization.record(t.elapsed());
         r
     }

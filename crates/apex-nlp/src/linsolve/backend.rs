@@ -89,6 +89,37 @@ impl Backend {
     }
 }
 
+impl Backend {
+    /// Factorises the current values plus `diag(shift)` (indexed like the
+    /// matrix). The multifrontal backend adds the shift while it assembles
+    /// its fronts and leaves the values alone
+    /// ([`Multifrontal::factor_shifted`]); faer's gets `base + shift` written
+    /// into the diagonal slots `diag_slot`, where `base` is the diagonal of
+    /// the values as assembled.
+    pub fn factor_shifted(
+        &mut self,
+        shift: &[f64],
+        diag_slot: &[usize],
+        base: &[f64],
+    ) -> Result<Inertia, FactorError> {
+        match self {
+            Self::Multifrontal(s) => s.factor_shifted(shift),
+            Self::Faer(s) => {
+                let v = s.values_mut();
+                for ((&slot, &b), &d) in diag_slot.iter().zip(base).zip(shift) {
+                    v[slot] = b + d;
+                }
+                s.factor()
+            }
+        }
+    }
+
+    /// Whether [`Backend::factor_shifted`] reads `base` (faer's backend).
+    pub fn needs_base_diagonal(&self) -> bool {
+        matches!(self, Self::Faer(_))
+    }
+}
+
 impl LdlSolver for Backend {
     fn dim(&self) -> usize {
         match self {

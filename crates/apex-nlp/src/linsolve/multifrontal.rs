@@ -410,6 +410,8 @@ fn find_split(sym: &Symbolic) -> Option<Split> {
 struct FactorOp<'a> {
     sym: &'a Symbolic,
     values: &'a [f64],
+    /// Added to the diagonal (indexed like the matrix), if any.
+    shift: Option<&'a [f64]>,
     range: std::ops::Range<usize>,
     l: &'a mut [f64],
     d: &'a mut [f64],
@@ -429,6 +431,7 @@ impl WithSimd for FactorOp<'_> {
         let FactorOp {
             sym,
             values,
+            shift,
             range,
             l,
             d,
@@ -451,6 +454,11 @@ impl WithSimd for FactorOp<'_> {
             let (q0, q1) = (sym.slot_of_col[b], sym.slot_of_col[b + k]);
             for (&pos, &v) in sym.front_pos[q0..q1].iter().zip(&values[q0..q1]) {
                 fr[pos as usize] += v;
+            }
+            if let Some(shift) = shift {
+                for (j, &old) in sym.perm[b..b + k].iter().enumerate() {
+                    fr[j * f + j] += shift[old];
+                }
             }
             // 2. Extend-add the children's updates (top of the stack).
             let kids = &sym.child[sym.child_ptr[s]..sym.child_ptr[s + 1]];
@@ -677,6 +685,30 @@ impl LdlSolver for Multifrontal {
     }
 
     fn factor(&mut self) -> Result<Inertia, FactorError> {
+        self.factor_with(None)
+    }
+
+    fn solve_in_place(&mut self, rhs: &mut [f64]) {
+        self.solve(rhs);
+    }
+}
+
+impl Multifrontal {
+    /// Factorises the current values plus `diag(shift)` (`shift` indexed like
+    /// the matrix). The values stay as they are, so the retries of an
+    /// inertia correction, which change only the diagonal, need not rewrite
+    /// them: writing the diagonal into the values touches one cache line per
+    /// column of a matrix that may not fit in the caches, while the front
+    /// assembly reads those lines anyway. The result is bitwise that of
+    /// writing `value + shift` into the diagonal slots and calling
+    /// [`LdlSolver::factor`] (the front starts at zero, takes the value, then
+    /// the shift, then the children's updates).
+    pub fn factor_shifted(&mut self, shift: &[f64]) -> Result<Inertia, FactorError> {
+        assert_eq!(shift.len(), self.sym.dim, "one shift per row");
+        self.factor_with(Some(shift))
+    }
+
+    fn factor_with(&mut self, shift: Option<&[f64]>) -> Result<Inertia, FactorError> {
         self.factored = false;
         let sym = &self.sym;
         let arch = pulp::Arch::new();
@@ -685,6 +717,7 @@ impl LdlSolver for Multifrontal {
                 .dispatch(FactorOp {
                     sym,
                     values: &self.values,
+                    shift,
                     range: 0..sym.n_supernodes(),
                     l: &mut self.l,
                     d: &mut self.d,
@@ -709,6 +742,7 @@ impl LdlSolver for Multifrontal {
                         arch.dispatch(FactorOp {
                             sym,
                             values,
+                            shift,
                             range: 0..first_end,
                             l: l1,
                             d: d1,
@@ -721,6 +755,7 @@ impl LdlSolver for Multifrontal {
                         arch.dispatch(FactorOp {
                             sym,
                             values,
+                            shift,
                             range: first_end..second_end,
                             l: l2,
                             d: d2,
@@ -738,6 +773,7 @@ impl LdlSolver for Multifrontal {
                         arch.dispatch(FactorOp {
                             sym,
                             values,
+                            shift,
                             range: second_end..sym.n_supernodes(),
                             l: l3,
                             d: d3,
@@ -761,7 +797,13 @@ impl LdlSolver for Multifrontal {
                 .dump_pairs
                 .iter()
                 .zip(&self.values)
-                .map(|(&(i, j), &v)| (i, j, v));
+                .map(|(&(i, j), &v)| {
+                    let d = match shift {
+                        Some(sh) if i == j => sh[i],
+                        _ => 0.0,
+                    };
+                    (i, j, v + d)
+                });
             match write_matrix_market(&path, self.sym.dim, entries, r.ok()) {
                 Ok(()) => eprintln!("apex-nlp: KKT matrix written to {}", path.display()),
                 Err(e) => eprintln!("apex-nlp: cannot write {}: {e}", path.display()),
@@ -770,7 +812,7 @@ impl LdlSolver for Multifrontal {
         r
     }
 
-    fn solve_in_place(&mut self, rhs: &mut [f64]) {
+    fn solve(&mut self, rhs: &mut [f64]) {
         assert!(
             self.factored,
             "solve_in_place called without a valid factorisation"
@@ -983,6 +1025,68 @@ mod tests {
                 }
                 assert_eq!(perm.len(), m.dim);
                 check_split(&m, perm, variant == 0);
+            }
+        }
+    }
+
+    /// `factor_shifted(shift)` is bitwise `factor()` on the values with the
+    /// shift written into the diagonal, sequential and split, and leaves the
+    /// values as they were (a second shift needs no reassembly).
+    #[test]
+    fn shifted_factorisation_is_the_written_diagonal_bit_for_bit() {
+        let mut rng = Lcg(11);
+        let ring = RingKkt {
+            nodes: 300,
+            periodic: true,
+            shift: 4.0,
+            ..Default::default()
+        }
+        .build();
+        let mut cases = vec![ring];
+        for case in 0..20 {
+            let dim = 1 + rng.below(120);
+            let per_row = 1 + rng.below(4);
+            cases.push(random_matrix(&mut rng, dim, per_row, case % 2 == 0).0);
+        }
+        for m in &cases {
+            for parallel in [false, true] {
+                let build = || {
+                    Multifrontal::new_with(
+                        m.dim,
+                        &m.entries,
+                        OrderingKind::Cheapest,
+                        Relaxation::default(),
+                        parallel,
+                    )
+                    .expect("mf")
+                };
+                let ((mut a, slot), (mut b, _)) = (build(), build());
+                let rhs: Vec<f64> = (0..m.dim).map(|_| rng.next() - 0.5).collect();
+                load(&mut b, &slot, &m.values);
+                let assembled = b.values.clone();
+                for round in 0..2 {
+                    let shift: Vec<f64> = (0..m.dim)
+                        .map(|_| round as f64 * (rng.next() - 0.3))
+                        .collect();
+                    let mut written = m.values.clone();
+                    for (&(i, j), v) in m.entries.iter().zip(written.iter_mut()) {
+                        if i == j {
+                            *v += shift[i];
+                        }
+                    }
+                    load(&mut a, &slot, &written);
+                    let (ia, ib) = (a.factor(), b.factor_shifted(&shift));
+                    assert_eq!(ia, ib, "dim {} parallel {parallel} round {round}", m.dim);
+                    assert_eq!(b.values, assembled, "the values are left alone");
+                    if ia.is_ok() {
+                        assert_eq!(a.l, b.l);
+                        assert_eq!(a.d, b.d);
+                        let (mut xa, mut xb) = (rhs.clone(), rhs.clone());
+                        a.solve_in_place(&mut xa);
+                        b.solve_in_place(&mut xb);
+                        assert_eq!(xa, xb);
+                    }
+                }
             }
         }
     }
