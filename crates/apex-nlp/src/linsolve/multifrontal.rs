@@ -13,7 +13,10 @@
 //! ```
 //!
 //! and `U_s` is passed to the parent on a stack. `[L11; L21]` is stored in
-//! place as a `(k + p) x k` column-major block, `D` separately.
+//! place as a `(k + p) x k` column-major block, `D` separately. A diagonal
+//! shift (the interior-point method's `Sigma + delta_w I` and `-delta_c I`,
+//! which the inertia correction varies on one assembled matrix) enters as
+//! each front receives its entries of `A` ([`Multifrontal::factor_shifted`]).
 //!
 //! Inertia: Sylvester's law of inertia, as for the faer backend (see
 //! [`super`]); the pivots are exactly the entries of `D`.
