@@ -97,7 +97,7 @@ pub(crate) struct Kkt {
     /// backends that write the shifted diagonal into the values
     /// ([`Backend::needs_base_diagonal`]; empty otherwise).
     base_diag: Vec<f64>,
-    /// The diagonal shift of the last factorisation (`diag_x`, `diag_c`).
+    /// The diagonal shift of the next factorisation ([`Kkt::shift_mut`]).
     shift: Vec<f64>,
 }
 
@@ -256,18 +256,17 @@ impl Kkt {
         }
     }
 
-    /// Factorises the assembled `K` with `diag_x` (first `n`) and `diag_c`
-    /// (last `m`) added to its diagonal. The inertia-correction retries call
-    /// this again with other shifts on the same assembly.
-    pub fn factor(
-        &mut self,
-        diag_x: &[f64],
-        diag_c: &[f64],
-        stats: &mut Statistics,
-    ) -> Result<Inertia, FactorError> {
-        let (sx, sc) = self.shift.split_at_mut(self.n);
-        sx.copy_from_slice(diag_x);
-        sc.copy_from_slice(diag_c);
+    /// The diagonal that [`Kkt::factor`] adds to the assembled `K`: the
+    /// first `n` entries (variables) and the last `m` (constraints). The
+    /// caller writes it in place before each factorisation.
+    pub fn shift_mut(&mut self) -> (&mut [f64], &mut [f64]) {
+        self.shift.split_at_mut(self.n)
+    }
+
+    /// Factorises the assembled `K` with the shift of [`Kkt::shift_mut`]
+    /// added to its diagonal. The inertia-correction retries call this
+    /// again with other shifts on the same assembly.
+    pub fn factor(&mut self, stats: &mut Statistics) -> Result<Inertia, FactorError> {
         let t = Instant::now();
         let r = self
             .ldl

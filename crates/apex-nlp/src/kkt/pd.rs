@@ -33,8 +33,6 @@ pub(crate) struct PdSystem {
     /// `Sigma_a` of the auxiliaries.
     pub sigma_a: Vec<f64>,
     d_aux: Vec<f64>,
-    diag_x: Vec<f64>,
-    diag_c: Vec<f64>,
     /// Perturbations of the last factorisation (`dc` without the static part).
     pub dw: f64,
     pub dc: f64,
@@ -60,8 +58,6 @@ impl PdSystem {
             sigma_x: vec![0.0; lay.n],
             sigma_a: vec![0.0; lay.na],
             d_aux: vec![0.0; lay.na],
-            diag_x: vec![0.0; lay.n],
-            diag_c: vec![0.0; lay.m],
             dw: 0.0,
             dc: 0.0,
             s_lo: vec![0.0; lay.lo_idx.len()],
@@ -164,20 +160,21 @@ impl PdSystem {
         }
         self.dw = dw;
         self.dc = dc;
-        for (d, s) in self.diag_x.iter_mut().zip(&self.sigma_x) {
+        let (diag_x, diag_c) = kkt.shift_mut();
+        for (d, s) in diag_x.iter_mut().zip(&self.sigma_x) {
             *d = s + dw;
         }
         for (d, s) in self.d_aux.iter_mut().zip(&self.sigma_a) {
             *d = s + dw;
         }
         let dc_factor = dc + self.dc_static;
-        for i in 0..lay.m {
-            self.diag_c[i] = if lay.row_active[i] { -dc_factor } else { -1.0 };
+        for (d, &active) in diag_c.iter_mut().zip(&lay.row_active) {
+            *d = if active { -dc_factor } else { -1.0 };
         }
         for k in 0..lay.na {
-            self.diag_c[lay.aux_row[k]] -= 1.0 / self.d_aux[k];
+            diag_c[lay.aux_row[k]] -= 1.0 / self.d_aux[k];
         }
-        kkt.factor(&self.diag_x, &self.diag_c, stats)
+        kkt.factor(stats)
     }
 
     /// Least-squares multipliers (Waechter and Biegler 2006, eq. (36)): solves
