@@ -87,9 +87,7 @@ impl Backend {
             Self::Multifrontal(_) => "multifrontal",
         }
     }
-}
 
-impl Backend {
     /// Factorises the current values plus `diag(shift)` (indexed like the
     /// matrix). The multifrontal backend adds the shift while it assembles
     /// its fronts and leaves the values alone
