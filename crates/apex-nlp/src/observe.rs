@@ -72,7 +72,10 @@ pub enum Control {
 }
 
 /// Hooks called by [`crate::solve_with_observer`]. All have no-op defaults.
-pub trait Observer {
+///
+/// `Send` because the solve runs on a thread of the rayon pool
+/// ([`crate::solve_with_observer`]), which calls the observer.
+pub trait Observer: Send {
     /// Once, after setup and before iteration 0.
     fn on_start(&mut self, _info: &ProblemInfo) {}
     /// Once per iterate, with the current primal point (length `n`,
@@ -149,7 +152,7 @@ fn lg(v: f64) -> String {
     }
 }
 
-impl<W: Write> Observer for Printer<W> {
+impl<W: Write + Send> Observer for Printer<W> {
     fn on_start(&mut self, info: &ProblemInfo) {
         if self.level >= 2 {
             // Output errors are deliberately ignored: printing must never

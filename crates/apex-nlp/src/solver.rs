@@ -26,7 +26,32 @@ pub fn solve(nlp: &dyn Nlp, settings: &Settings) -> Result<Solution, SolverError
 /// `Err` only for inconsistent input (settings, dimensions, structures,
 /// bounds, warm-start multipliers); the outcome of the solve, including
 /// failures, is [`Solution::status`].
+///
+/// The solve runs on a thread of the rayon pool: the calling thread if it
+/// is one, else a worker of the global pool while the caller waits. The
+/// parallel passes (the problem's evaluations if it parallelises them, the
+/// two halves of each factorisation and solve) then split their work with
+/// the thread that starts them; from any other thread each pass would be
+/// handed to the pool and waited for, a round trip through the pool's
+/// sleep and wake-up on every pass, hundreds per iteration. The arithmetic
+/// is the same either way (no split depends on the thread), so are the
+/// iterates. Measured with `apex solve --track
+/// ../shared/tracks/Mugello.kappa.csv` (six runs each, alternating,
+/// medians): ST-DQ 4.77 s from the main thread, 4.20 s on a worker; point
+/// mass 0.278 / 0.256 s.
 pub fn solve_with_observer(
+    nlp: &dyn Nlp,
+    settings: &Settings,
+    observer: &mut dyn Observer,
+) -> Result<Solution, SolverError> {
+    if rayon::current_thread_index().is_some() {
+        solve_here(nlp, settings, observer)
+    } else {
+        rayon::scope(|_| solve_here(nlp, settings, observer))
+    }
+}
+
+fn solve_here(
     nlp: &dyn Nlp,
     settings: &Settings,
     observer: &mut dyn Observer,

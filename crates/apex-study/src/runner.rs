@@ -488,30 +488,9 @@ impl CaseRunner for ApexRunner {
     }
 
     fn run(&self, case: &Case, warm: Option<&CaseOutcome>) -> CaseOutcome {
-        on_rayon_worker(|| match self.solve(case, warm) {
+        match self.solve(case, warm) {
             Ok(outcome) => outcome,
             Err(reason) => CaseOutcome::failed(reason),
-        })
-    }
-}
-
-/// Runs `f` on a thread of the rayon pool (the calling thread if it is
-/// one, else a worker of the global pool, the caller waiting).
-///
-/// Why: the solver's parallel passes (model derivatives at the collocation
-/// points, the two halves of each factorisation and solve) split their
-/// work with the thread that starts them when it is a worker; from any
-/// other thread each pass is handed to the pool and waited for, a
-/// round trip through the pool's sleep and wake-up on every pass, hundreds
-/// per iteration. The arithmetic is the same either way (the splits do not
-/// depend on the thread), so the iterates are bit for bit the same.
-/// Measured with `apex solve --track ../shared/tracks/Mugello.kappa.csv`
-/// (six runs each, alternating; medians): ST-DQ 4.77 s from the main
-/// thread, 4.20 s on a worker; point mass 0.278 / 0.256 s.
-fn on_rayon_worker<R: Send>(f: impl FnOnce() -> R + Send) -> R {
-    if rayon::current_thread_index().is_some() {
-        f()
-    } else {
-        rayon::scope(|_| f())
+        }
     }
 }
