@@ -35,8 +35,10 @@
 //! * **Linear algebra.** Bound multipliers and slacks are eliminated, so the
 //!   factorised matrix is the `(n + m)` square augmented system
 //!   `[W + Sigma + dw I, J^T; J, -dc I - D]` (eq. (13)); an unpivoted sparse
-//!   `L D L^T` of faer with a once-computed AMD ordering and symbolic
-//!   factorisation gives the inertia from the signs of `D`. Wrong inertia or
+//!   `L D L^T` (apex's own multifrontal factorisation by default, faer's as
+//!   the alternative: [`linsolve::FactorMode`]) with a fill-reducing ordering and a
+//!   symbolic analysis computed once per solve gives the inertia from the
+//!   signs of `D`. Wrong inertia or
 //!   singularity is corrected by IPOPT's `delta_w`/`delta_c` heuristic
 //!   (Sec. 3.1, Algorithm IC); every solve is checked, and refined if needed,
 //!   on the full primal-dual system. Why an unpivoted factorisation is sound
@@ -67,6 +69,16 @@
 //! Function values are computed at trial points, derivatives (gradient,
 //! Jacobian, one Hessian) only at accepted points. Nothing is allocated in
 //! the iteration loop apart from the restoration phase's own buffers.
+//!
+//! # Threads
+//!
+//! The solve runs on a thread of the rayon pool ([`solve_with_observer`]
+//! moves it onto a worker of the global pool when it is called from
+//! elsewhere), so the parallel passes (the two halves of each
+//! factorisation and solve, see [`Settings::linsolve_threads`], and the
+//! problem's own evaluations if it parallelises them) share their work
+//! with the thread that starts them. The iterates do not depend on the
+//! number of threads.
 //!
 //! # Example
 //!
