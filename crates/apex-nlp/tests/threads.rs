@@ -1,0 +1,42 @@
+//! Where the solve runs does not change it: from the main thread
+//! ([`solve`] moves onto a worker of the global rayon pool), on a pool of
+//! one thread and on a pool of two, the iterates are bit for bit the same.
+//! (The two-way split of the factorisation, whose halves run side by side
+//! or in turn, is tested against the sequential pass in
+//! `linsolve::multifrontal`.)
+
+use apex_nlp::{Nlp, Settings, Solution, solve};
+use apex_testproblems::scalable::{Brachistochrone, BrysonDenham};
+
+fn on_pool(threads: usize, p: &dyn Nlp, s: &Settings) -> Solution {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool")
+        .install(|| solve(p, s).expect("setup"))
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+fn check(p: &dyn Nlp) {
+    let s = Settings::default();
+    let main = solve(p, &s).expect("setup");
+    for threads in [1, 2] {
+        let other = on_pool(threads, p, &s);
+        assert_eq!(other.status, main.status, "{threads} threads");
+        assert_eq!(other.iterations, main.iterations, "{threads} threads");
+        assert_eq!(bits(&other.x), bits(&main.x), "{threads} threads");
+    }
+}
+
+#[test]
+fn bryson_denham_is_the_same_on_any_thread() {
+    check(&BrysonDenham::new(2_000));
+}
+
+#[test]
+fn brachistochrone_is_the_same_on_any_thread() {
+    check(&Brachistochrone::new(2_000));
+}
