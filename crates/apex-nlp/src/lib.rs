@@ -36,9 +36,9 @@
 //!   factorised matrix is the `(n + m)` square augmented system
 //!   `[W + Sigma + dw I, J^T; J, -dc I - D]` (eq. (13)); an unpivoted sparse
 //!   `L D L^T` (apex's own multifrontal factorisation by default, faer's as
-//!   the alternative: [`linsolve::FactorMode`]) with a fill-reducing ordering and a
-//!   symbolic analysis computed once per solve gives the inertia from the
-//!   signs of `D`. Wrong inertia or
+//!   the alternative: [`linsolve::FactorMode`]) with a fill-reducing
+//!   ordering and a symbolic analysis computed once per solve gives the
+//!   inertia from the signs of `D`. Wrong inertia or
 //!   singularity is corrected by IPOPT's `delta_w`/`delta_c` heuristic
 //!   (Sec. 3.1, Algorithm IC); every solve is checked, and refined if needed,
 //!   on the full primal-dual system. Why an unpivoted factorisation is sound
@@ -78,7 +78,8 @@
 //! factorisation and solve, see [`Settings::linsolve_threads`], and the
 //! problem's own evaluations if it parallelises them) share their work
 //! with the thread that starts them. The iterates do not depend on the
-//! number of threads.
+//! number of threads in the pool (`linsolve_threads = 1`, the sequential
+//! factorisation, rounds differently).
 //!
 //! # Example
 //!
