@@ -28,6 +28,12 @@ fn main() {
     if let Some(t) = std::env::var("THREADS").ok().and_then(|v| v.parse().ok()) {
         s.linsolve_threads = t;
     }
+    if let Some(t) = std::env::var("DC").ok().and_then(|v| v.parse().ok()) {
+        s.reg_static_jacobian = t;
+    }
+    if std::env::var("NOPAIRS").is_ok() {
+        s.linsolve_pivot_pairs = false;
+    }
     if std::env::var("MONOTONE").is_ok() {
         s.mu_strategy = apex_nlp::MuStrategy::Monotone;
     }

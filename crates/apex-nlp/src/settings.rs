@@ -271,6 +271,24 @@ pub struct Settings {
     pub linsolve_threads: usize,
     /// Simplicial or supernodal factorisation. Default [`FactorMode::Auto`].
     pub linsolve_mode: FactorMode,
+    /// Offer the multifrontal factorisation `2 x 2` pivots that pair each
+    /// constraint row with one of its variables (the one of largest
+    /// `|J_ij|` at the starting point). It tries them only for very sparse
+    /// factors (chains like Bryson-Denham) and takes them when they cost at
+    /// most 10 % more predicted work than its `1 x 1` candidates. A paired
+    /// row needs no `reg_static_jacobian`, so the factorised matrix is the
+    /// system itself: with `1 x 1` pivots every solve of Bryson-Denham
+    /// needed refinement steps against the regularisation (3.3 solves per
+    /// factorisation at N = 10 000), with pairs 1.5 (`ADAPTIVE=1 cargo run
+    /// --release -p apex-nlp --example scalable_run -- bd 10000`, its
+    /// timers; `NOPAIRS=1` for the other). The pairs also remove the
+    /// growth of a row eliminated before its variables (pivot `-dc`, then
+    /// terms of size `1 / dc`): the backward error of the Bryson-Denham
+    /// N = 100 000 factorisation drops from 4.6e-7 to 2e-16 at the same
+    /// fill. On the lap-time KKT matrices they would fill 1.6 (point mass)
+    /// to 2.7 (single track) times the flops and are not tried. Default
+    /// `true`.
+    pub linsolve_pivot_pairs: bool,
     /// Minimum number of iterative-refinement steps on the full primal-dual
     /// system per solve. The residual is computed after every solve either
     /// way and refinement continues while the residual ratio exceeds
@@ -369,6 +387,7 @@ impl Default for Settings {
             reg_unperturbed_trial_period: 2,
             linsolve_threads: 0,
             linsolve_mode: FactorMode::Auto,
+            linsolve_pivot_pairs: true,
             linsolve_min_refinement_steps: 0,
             linsolve_max_refinement_steps: 10,
             linsolve_residual_ratio_max: 1e-10,

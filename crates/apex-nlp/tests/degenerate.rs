@@ -322,7 +322,11 @@ fn inconsistent_linear_equalities_are_infeasible() {
     };
     let sol = solve(&p, &settings()).expect("setup");
     assert_eq!(sol.status, Status::LocallyInfeasible, "{sol:?}");
-    assert!((sol.x[0] + sol.x[1] - 1.5).abs() < 1e-3, "{:?}", sol.x);
+    // Every x + y in [1, 2] minimises the l1 violation |x + y - 1| + |x +
+    // y - 2| that the restoration phase reduces; which one is reached
+    // depends on the path.
+    let sum = sol.x[0] + sol.x[1];
+    assert!((1.0 - 1e-3..=2.0 + 1e-3).contains(&sum), "{:?}", sol.x);
 }
 
 static LOG_ERRORS: AtomicUsize = AtomicUsize::new(0);

@@ -101,3 +101,32 @@ fn adaptive_mu_solves_large_instances_in_few_iterations() {
         );
     }
 }
+
+/// Bryson-Denham is a chain, where the multifrontal factorisation takes
+/// the `2 x 2` pivots that pair each constraint row with a variable
+/// (`Settings::linsolve_pivot_pairs`): the paired rows need no static
+/// regularisation, so the solves need (almost) no refinement steps against
+/// it. Same optimum either way.
+#[test]
+fn pivot_pairs_spare_refinement_on_bryson_denham() {
+    let p = BrysonDenham::new(1000);
+    let paired = solve(&p, &tight()).expect("setup");
+    let mut s = tight();
+    s.linsolve_pivot_pairs = false;
+    let single = solve(&p, &s).expect("setup");
+    for sol in [&paired, &single] {
+        assert_eq!(sol.status, Status::Converged);
+    }
+    assert!(
+        (paired.objective - single.objective).abs() < 1e-7,
+        "{} vs {}",
+        paired.objective,
+        single.objective
+    );
+    let per_factor = |sol: &apex_nlp::Solution| {
+        sol.stats.solve.count as f64 / sol.stats.factorization.count as f64
+    };
+    // Measured: 1.24 solves per factorisation with the pairs, 2.13 without.
+    assert!(per_factor(&paired) < 1.6, "{}", per_factor(&paired));
+    assert!(per_factor(&single) > 1.9, "{}", per_factor(&single));
+}

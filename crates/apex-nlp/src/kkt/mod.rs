@@ -49,7 +49,18 @@
 //!    its variables turns into a penalty term of size `1 / dc` on them, and
 //!    with `dc = 1e-11` that swamped the small curvature of the lap-time
 //!    problems enough to flip pivot signs (MUMPS with pivoting disagreed on
-//!    4 of 22 sampled matrices; with `dc >= 1e-10` on none).
+//!    4 of 22 sampled matrices; with `dc >= 1e-10` on none). The same
+//!    growth limits the factorisation's accuracy: its backward error on the
+//!    Hermite-Simpson Mugello KKT matrix of the st-dq stage's second
+//!    iteration is 1.5e-6 (with `dc = 1e-8`, 1.5e-9), so that nearly every
+//!    solve takes one refinement step.
+//!
+//!    The exception: with `linsolve_pivot_pairs` (default) and a factor
+//!    sparse enough, the multifrontal backend eliminates a constraint row
+//!    together with one of its variables as a `2 x 2` pivot `[h a; a -dc]`
+//!    (its inertia, one positive and one negative eigenvalue when `a != 0`,
+//!    read off the block's determinant). Such a row needs no static `dc`
+//!    and gets none; a singular block counts as a zero pivot.
 //! 3. When the inertia is right but `W + Sigma_x` is indefinite (possible
 //!    for nonconvex problems), the factorisation still exists generically,
 //!    but may be unstable. Instability shows up as a poor residual of the
@@ -99,6 +110,43 @@ pub(crate) struct Kkt {
     base_diag: Vec<f64>,
     /// The diagonal shift of the next factorisation ([`Kkt::shift_mut`]).
     shift: Vec<f64>,
+    /// Constraint rows eliminated in a `2 x 2` pivot with one of their
+    /// variables (empty: none), which need no static regularisation.
+    paired_rows: Vec<bool>,
+}
+
+/// Pairs constraint rows with variables for `2 x 2` pivots
+/// ([`crate::linsolve::Multifrontal::new_paired`]), from the Jacobian
+/// values `jac0` at the starting point: equality rows first, then the
+/// inequality rows, each with the free variable of largest `|J_ij|` not
+/// yet taken (the block `[h a; a 0]` is as well conditioned as `a` is
+/// large). Returns `partner` over the `n + m` indices of `K`.
+fn choose_pairs(setup: &Setup, n: usize, jac0: &[f64]) -> Vec<usize> {
+    let m = setup.m;
+    let mut best = vec![(0.0_f64, NONE); m];
+    let mut partner = vec![NONE; n + m];
+    for kind in [RowKind::Equality, RowKind::Inequality] {
+        best.fill((0.0, NONE));
+        for ((&i, &j), &v) in setup.jac_rows.iter().zip(&setup.jac_cols).zip(jac0) {
+            let fj = setup.free_of[j];
+            if fj == NONE || setup.row_kind[i] != kind || partner[fj] != NONE {
+                continue;
+            }
+            let a = v.abs();
+            // ties: the first entry of the row in the structure order
+            if a > best[i].0 {
+                best[i] = (a, fj);
+            }
+        }
+        for (i, &(a, fj)) in best.iter().enumerate() {
+            // a column may be the best of several rows: first come, first served
+            if a > 0.0 && a.is_finite() && setup.row_kind[i] == kind && partner[fj] == NONE {
+                partner[fj] = n + i;
+                partner[n + i] = fj;
+            }
+        }
+    }
+    partner
 }
 
 /// The entries of one block (Hessian or Jacobian) that enter `K`, as
@@ -173,10 +221,16 @@ impl Block {
 
 impl Kkt {
     /// Builds the pattern of `K` and runs the symbolic analysis (once per solve).
+    ///
+    /// With `jac0` (the Jacobian values at the starting point, structure
+    /// order) the multifrontal backend is offered `2 x 2` pivot pairs
+    /// ([`choose_pairs`]) and takes them when they cost at most 10 % more
+    /// predicted work.
     pub fn new(
         setup: &Setup,
         mode: FactorMode,
         threads: usize,
+        jac0: Option<&[f64]>,
         stats: &mut Statistics,
     ) -> Result<Self, SolverError> {
         let n = setup.free.len();
@@ -204,8 +258,14 @@ impl Kkt {
             }
         }
         let t = Instant::now();
-        let (ldl, slot) = Backend::new(dim, &entries, mode, threads)
+        let partner = jac0.map(|j| choose_pairs(setup, n, j)).unwrap_or_default();
+        let (ldl, slot) = Backend::new(dim, &entries, mode, threads, &partner)
             .map_err(|e| SolverError::LinearSolver(e.to_string()))?;
+        let paired_rows = if ldl.is_paired() {
+            partner[n..].iter().map(|&q| q != NONE).collect()
+        } else {
+            Vec::new()
+        };
         let nnz = ldl.nnz();
         stats.symbolic.record(t.elapsed());
         Ok(Self {
@@ -220,6 +280,7 @@ impl Kkt {
                 Vec::new()
             },
             shift: vec![0.0; dim],
+            paired_rows,
             nnz,
             ldl,
         })
@@ -259,8 +320,10 @@ impl Kkt {
     /// The diagonal that [`Kkt::factor`] adds to the assembled `K`: the
     /// first `n` entries (variables) and the last `m` (constraints). The
     /// caller writes it in place before each factorisation.
-    pub fn shift_mut(&mut self) -> (&mut [f64], &mut [f64]) {
-        self.shift.split_at_mut(self.n)
+    /// Also returns which constraint rows are in a `2 x 2` pivot (empty:
+    /// none).
+    pub fn shift_mut(&mut self) -> ((&mut [f64], &mut [f64]), &[bool]) {
+        (self.shift.split_at_mut(self.n), &self.paired_rows)
     }
 
     /// Factorises the assembled `K` with the shift of [`Kkt::shift_mut`]
@@ -356,7 +419,7 @@ mod tests {
     fn products_match_dense_reference_with_dropped_entries() {
         let s = setup();
         let mut stats = Statistics::default();
-        let kkt = Kkt::new(&s, FactorMode::Auto, 1, &mut stats).expect("kkt");
+        let kkt = Kkt::new(&s, FactorMode::Auto, 1, None, &mut stats).expect("kkt");
         assert!(kkt.jac.runs.len() > 1 && kkt.hess.runs.len() > 1);
         let hess: Vec<f64> = (0..s.hess_rows.len()).map(|k| 0.5 + k as f64).collect();
         let jac: Vec<f64> = (0..s.jac_rows.len())

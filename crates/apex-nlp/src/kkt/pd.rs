@@ -160,7 +160,7 @@ impl PdSystem {
         }
         self.dw = dw;
         self.dc = dc;
-        let (diag_x, diag_c) = kkt.shift_mut();
+        let ((diag_x, diag_c), paired) = kkt.shift_mut();
         for (d, s) in diag_x.iter_mut().zip(&self.sigma_x) {
             *d = s + dw;
         }
@@ -170,6 +170,14 @@ impl PdSystem {
         let dc_factor = dc + self.dc_static;
         for (d, &active) in diag_c.iter_mut().zip(&lay.row_active) {
             *d = if active { -dc_factor } else { -1.0 };
+        }
+        // A row in a 2 x 2 pivot needs no static regularisation (its block
+        // [h a; a -dc] is nonsingular with a != 0): the factorised matrix is
+        // then the system itself and its solve needs no refinement.
+        for ((d, &p), &active) in diag_c.iter_mut().zip(paired).zip(&lay.row_active) {
+            if p && active {
+                *d = -dc;
+            }
         }
         for k in 0..lay.na {
             diag_c[lay.aux_row[k]] -= 1.0 / self.d_aux[k];
@@ -436,7 +444,7 @@ mod tests {
     fn full_system_residual_is_small_and_inertia_right() {
         let (setup, lay) = fixture();
         let mut stats = Statistics::default();
-        let mut kkt = Kkt::new(&setup, FactorMode::Auto, 1, &mut stats).expect("kkt");
+        let mut kkt = Kkt::new(&setup, FactorMode::Auto, 1, None, &mut stats).expect("kkt");
         let hess = [2.0, 0.5, -0.3, 1.5];
         let jac = [1.0, 2.0, -1.0, 0.7];
         let it = Iterate {
@@ -485,7 +493,7 @@ mod tests {
     fn negative_curvature_gives_wrong_inertia() {
         let (setup, lay) = fixture();
         let mut stats = Statistics::default();
-        let mut kkt = Kkt::new(&setup, FactorMode::Auto, 1, &mut stats).expect("kkt");
+        let mut kkt = Kkt::new(&setup, FactorMode::Auto, 1, None, &mut stats).expect("kkt");
         // Strongly negative curvature in x0 and x2; x0 is barely bounded.
         let hess = [-50.0, 0.0, 0.0, -50.0];
         let jac = [1.0, 2.0, -1.0, 0.7];

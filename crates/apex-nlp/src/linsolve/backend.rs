@@ -8,6 +8,8 @@ use super::symbolic::Relaxation;
 use super::{FactorError, FactorMode, Inertia, LdlSolver};
 
 /// A symmetric sparse direct solver selected at run time.
+// One per solve, its buffers on the heap: the size of the enum is irrelevant.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
 pub enum Backend {
     /// faer's `L D L^T`.
@@ -33,20 +35,24 @@ impl Backend {
     ///
     /// `threads` is passed to faer (1 = sequential, 0 = all rayon threads);
     /// the multifrontal backend factorises two independent subtrees side by
-    /// side when `threads != 1` ([`Multifrontal::new_with`]).
+    /// side when `threads != 1` ([`Multifrontal::new_with`]). `partner`
+    /// offers `2 x 2` pivot pairs to the multifrontal backend
+    /// ([`Multifrontal::new_paired`]; empty: none); faer ignores it.
     pub fn new(
         dim: usize,
         entries: &[(usize, usize)],
         mode: FactorMode,
         threads: usize,
+        partner: &[usize],
     ) -> Result<(Self, Vec<usize>), BackendError> {
         match mode {
-            FactorMode::Auto | FactorMode::Multifrontal => Multifrontal::new_with(
+            FactorMode::Auto | FactorMode::Multifrontal => Multifrontal::new_paired(
                 dim,
                 entries,
                 OrderingKind::Cheapest,
                 Relaxation::default(),
                 threads != 1,
+                partner,
             )
             .map(|(s, slot)| (Self::Multifrontal(s), slot))
             .map_err(|e| BackendError {
@@ -61,6 +67,15 @@ impl Backend {
                         msg: e.to_string(),
                     })
             }
+        }
+    }
+
+    /// Whether the factorisation uses `2 x 2` pivot pairs (only the
+    /// multifrontal backend takes them).
+    pub fn is_paired(&self) -> bool {
+        match self {
+            Self::Faer(_) => false,
+            Self::Multifrontal(s) => s.is_paired(),
         }
     }
 
@@ -162,7 +177,7 @@ mod tests {
             (FactorMode::Simplicial, "faer"),
             (FactorMode::Supernodal, "faer"),
         ] {
-            let (mut b, slot) = Backend::new(2, &e, mode, 1).expect("symbolic");
+            let (mut b, slot) = Backend::new(2, &e, mode, 1, &[]).expect("symbolic");
             assert_eq!(b.name(), name, "{mode:?}");
             let v = b.values_mut();
             v.fill(0.0);

@@ -21,6 +21,19 @@
 //! Inertia: Sylvester's law of inertia, as for the faer backend (see
 //! [`super`]); the pivots are exactly the entries of `D`.
 //!
+//! Static `2 x 2` pivots ([`Multifrontal::new_paired`]): the pivot order
+//! is fixed by the symbolic analysis, so there is no numerical pivoting,
+//! but chosen pairs of indices (a constraint row and one of its variables)
+//! can be eliminated together as a `2 x 2` block of `D`, the scheme of
+//! static pivoting with structured `2 x 2` blocks (Duff and Pralet 2005,
+//! "Strategies for scaling and pivoting for sparse symmetric indefinite
+//! problems", SIAM J. Matrix Anal. Appl. 27(2)). The ordering sees each
+//! pair as one vertex (`ordering::with_pairs`), the postorder keeps the
+//! pair's first index (a child of the second) next to it, and the
+//! amalgamation always merges a pair split between two supernodes; in the
+//! numeric phase the block's `L` columns are `W D^-1` and its inertia comes
+//! from its determinant.
+//!
 //! Why apex has its own: the fronts of the lap-time KKT matrices are small
 //! (tens of rows), where faer's general dense kernels and per-supernode
 //! overhead dominate. Measured on the dumped Mugello KKT matrices
@@ -62,9 +75,10 @@ use rayon::prelude::*;
 
 use super::kernels::{Update, axpy_neg, dot, update};
 use super::mm::{DumpRequest, write_matrix_market};
-use super::ordering::{OrderingKind, bisection_orders, order};
+use super::ordering::{OrderingKind, bisection_orders, order, with_pairs};
 use super::symbolic::{
-    FactorStats, Partition, Relaxation, Symbolic, SymbolicError, analyse, finish, partition,
+    FactorStats, Partition, Relaxation, Symbolic, SymbolicError, analyse, check_pairs, finish,
+    partition,
 };
 use super::{FactorError, Inertia, LdlSolver};
 
@@ -78,6 +92,9 @@ pub struct Multifrontal {
     l: Vec<f64>,
     /// `D` in the permuted order.
     d: Vec<f64>,
+    /// Off-diagonal of the `2 x 2` pivots, at the first column of each
+    /// pair (empty without pairs).
+    d_off: Vec<f64>,
     /// Update-matrix stack (each `p x p`, column-major, lower triangle).
     stack: Vec<f64>,
     /// The current front, `(k + p) x (k + p)` column-major.
@@ -154,6 +171,27 @@ impl Multifrontal {
         relax: Relaxation,
         parallel: bool,
     ) -> Result<(Self, Vec<usize>), SymbolicError> {
+        Self::new_paired(dim, entries, ordering, relax, parallel, &[])
+    }
+
+    /// As [`Multifrontal::new_with`], with `2 x 2` pivots: `partner[i]`
+    /// (`usize::MAX`: none) pairs index `i` with another along an entry of
+    /// the matrix, both indices of a pair are eliminated together as one
+    /// `2 x 2` block of `D` (empty `partner`: `1 x 1` pivots only). Meant
+    /// for a constraint row of a KKT matrix and one of its variables: the
+    /// row's own pivot is `-delta_c` (tiny) when it is eliminated before
+    /// its variables, and the growth that follows costs digits (see
+    /// [`crate::Settings::linsolve_pivot_pairs`]); the pair's block
+    /// `[h a; a -delta_c]` has the size of `a`.
+    pub fn new_paired(
+        dim: usize,
+        entries: &[(usize, usize)],
+        ordering: OrderingKind,
+        relax: Relaxation,
+        parallel: bool,
+        partner: &[usize],
+    ) -> Result<(Self, Vec<usize>), SymbolicError> {
+        check_pairs(dim, entries, partner)?;
         if ordering == OrderingKind::Cheapest {
             // Only the partitions (near-linear) are compared: the patterns
             // of a poor candidate cost O(nnz(L)), quadratic e.g. for the
@@ -163,16 +201,21 @@ impl Multifrontal {
             // the lap-time KKT matrices AMD and the cut each take about
             // half of the analysis, on the brachistochrone, which has no
             // cut, AMD two thirds and the natural order one third).
-            let whole = || -> Result<Partition, SymbolicError> {
-                let of = |kind| partition(dim, entries, &order(dim, entries, kind), relax);
+            let cheaper = |a: Partition, b: Partition| {
+                if b.stats.cost() < a.stats.cost() {
+                    b
+                } else {
+                    a
+                }
+            };
+            let whole = |pairs: &[usize]| -> Result<Partition, SymbolicError> {
+                let of = |kind| {
+                    let perm = with_pairs(dim, entries, pairs, |n, e| vec![order(n, e, kind)]);
+                    partition(dim, entries, &perm[0], relax, pairs)
+                };
                 let (amd, natural) =
                     rayon::join(|| of(OrderingKind::Amd), || of(OrderingKind::Natural));
-                let (amd, natural) = (amd?, natural?);
-                Ok(if natural.stats.cost() < amd.stats.cost() {
-                    natural
-                } else {
-                    amd
-                })
+                Ok(cheaper(amd?, natural?))
             };
             // Two subtrees side by side run in 0.5-0.7 of the time of one
             // pass (measured on the lap-time KKT matrices), but the cut may
@@ -189,7 +232,7 @@ impl Multifrontal {
                 }
                 let candidates: Vec<Partition> = bisection_orders(dim, entries)
                     .par_iter()
-                    .map(|perm| partition(dim, entries, perm, relax))
+                    .map(|perm| partition(dim, entries, perm, relax, &[]))
                     .collect::<Result<_, _>>()?;
                 Ok(candidates.into_iter().reduce(|best, p| {
                     if p.stats.cost() < best.stats.cost() {
@@ -199,16 +242,29 @@ impl Multifrontal {
                     }
                 }))
             };
-            let (whole, cut) = rayon::join(whole, cut);
-            let mut part = whole?;
+            // The candidate with 2 x 2 pairs, only for very sparse factors
+            // (`PAIR_FLOPS_PER_COLUMN`), is taken when it costs at most
+            // 10 % more than the choice without: its rows need no static
+            // regularisation, which saves refinement steps (see
+            // `Settings::linsolve_pivot_pairs`).
+            let (unpaired, cut) = rayon::join(|| whole(&[]), cut);
+            let mut part = unpaired?;
             if let Some(cut) = cut?.filter(|c| c.stats.cost() <= 1.1 * part.stats.cost()) {
                 part = cut;
+            }
+            if !partner.is_empty()
+                && part.stats.flops_supernodal <= PAIR_FLOPS_PER_COLUMN * dim as f64
+            {
+                let paired = whole(partner)?;
+                if paired.stats.cost() <= 1.1 * part.stats.cost() {
+                    part = paired;
+                }
             }
             let (sym, slot) = finish(part, entries)?;
             return Ok(Self::from_symbolic(sym, slot, entries, parallel));
         }
-        let perm = order(dim, entries, ordering);
-        let (sym, slot) = analyse(dim, entries, &perm, relax)?;
+        let perm = with_pairs(dim, entries, partner, |n, e| vec![order(n, e, ordering)]);
+        let (sym, slot) = finish(partition(dim, entries, &perm[0], relax, partner)?, entries)?;
         Ok(Self::from_symbolic(sym, slot, entries, parallel))
     }
 
@@ -270,6 +326,7 @@ impl Multifrontal {
             values: vec![0.0; sym.front_pos.len()],
             l: vec![0.0; sym.len_val()],
             d: vec![0.0; dim],
+            d_off: vec![0.0; if sym.paired.is_empty() { 0 } else { dim }],
             stack: vec![0.0; sym.stack_len],
             front: vec![0.0; fmax * fmax],
             x: vec![0.0; dim],
@@ -283,6 +340,12 @@ impl Multifrontal {
     /// Fill and flop counts of the symbolic factorisation.
     pub fn stats(&self) -> FactorStats {
         self.sym.stats
+    }
+
+    /// Whether the factorisation uses the `2 x 2` pivots asked for
+    /// ([`Multifrontal::new_paired`]).
+    pub fn is_paired(&self) -> bool {
+        !self.sym.paired.is_empty()
     }
 
     /// Number of stored matrix entries (one triangle).
@@ -418,10 +481,59 @@ struct FactorOp<'a> {
     range: std::ops::Range<usize>,
     l: &'a mut [f64],
     d: &'a mut [f64],
+    /// Like `d`, for the off-diagonals of `2 x 2` pivots (empty without).
+    d_off: &'a mut [f64],
     stack: &'a mut [f64],
     front: &'a mut [f64],
     top: usize,
 }
+
+/// Eliminates the `2 x 2` pivot of front columns `j, j + 1` (front `fr`,
+/// leading dimension `f`): `accept(a, off, c)` checks the block
+/// `[a off; off c]` and returns its determinant; the columns `j + 2..j1`
+/// of the panel are updated, the block's `L` columns (`W D^-1`, zero in
+/// the pair's own off-diagonal) and diagonal go to `blk`.
+#[inline(always)]
+fn pivot_2x2<S: Simd>(
+    simd: S,
+    fr: &mut [f64],
+    blk: &mut [f64],
+    f: usize,
+    j: usize,
+    j1: usize,
+    accept: impl FnOnce(f64, f64, f64) -> Result<f64, FactorError>,
+) -> Result<(), FactorError> {
+    let (a, off, c) = (fr[j * f + j], fr[j * f + j + 1], fr[(j + 1) * f + j + 1]);
+    let det = accept(a, off, c)?;
+    // D^-1 = [ia ib; ib ic]
+    let (ia, ib, ic) = (c / det, -off / det, a / det);
+    let (left, right) = fr.split_at_mut((j + 2) * f);
+    let (w0, w1) = (&left[j * f..(j + 1) * f], &left[(j + 1) * f..(j + 2) * f]);
+    for cc in j + 2..j1 {
+        let (l0, l1) = (w0[cc] * ia + w1[cc] * ib, w0[cc] * ib + w1[cc] * ic);
+        let col = &mut right[(cc - j - 2) * f + cc..][..f - cc];
+        axpy_neg(simd, col, l0, &w0[cc..f]);
+        axpy_neg(simd, col, l1, &w1[cc..f]);
+    }
+    blk[j * f + j] = a;
+    blk[j * f + j + 1] = 0.0;
+    blk[(j + 1) * f + j + 1] = c;
+    for i in j + 2..f {
+        blk[j * f + i] = w0[i] * ia + w1[i] * ib;
+        blk[(j + 1) * f + i] = w0[i] * ib + w1[i] * ic;
+    }
+    Ok(())
+}
+
+/// The `2 x 2` pivot pairs ([`Multifrontal::new_paired`]) are tried only
+/// for factors this sparse (supernodal multiply-adds per column of the
+/// best `1 x 1` candidate): there, as in the chain of Bryson-Denham (30
+/// per column), a pair's two columns have nearly the same pattern and
+/// pairing adds no fill. In the fronts of the lap-time KKT matrices (150
+/// per column for the point mass, 470-580 for the single-track car) it
+/// fills 2.7-4 times the flops; not trying it there keeps the symbolic
+/// analysis as fast as without pairs.
+const PAIR_FLOPS_PER_COLUMN: f64 = 64.0;
 
 /// Panel block width of the partial factorisation of a front.
 const PANEL: usize = 8;
@@ -438,12 +550,14 @@ impl WithSimd for FactorOp<'_> {
             range,
             l,
             d,
+            d_off,
             stack,
             front,
             mut top,
         } = self;
+        let paired = &sym.paired[..];
         let l_off = sym.val_ptr[range.start];
-        let d_off = sym.begin[range.start];
+        let d_base = sym.begin[range.start];
         let mut inertia = Inertia::default();
         for s in range {
             let b = sym.begin[s];
@@ -493,13 +607,39 @@ impl WithSimd for FactorOp<'_> {
             let blk = &mut l[sym.val_ptr[s] - l_off..sym.val_ptr[s + 1] - l_off];
             let mut j0 = 0;
             while j0 < k {
-                let j1 = (j0 + PANEL).min(k);
-                for j in j0..j1 {
+                let mut j1 = (j0 + PANEL).min(k);
+                if !paired.is_empty() && j1 < k && paired[b + j1 - 1] {
+                    j1 += 1; // a pair stays in one panel
+                }
+                let mut j = j0;
+                while j < j1 {
+                    if !paired.is_empty() && paired[b + j] {
+                        pivot_2x2(simd, fr, blk, f, j, j1, |a, off, c| {
+                            let det = a * c - off * off;
+                            if det == 0.0 || !det.is_finite() {
+                                return Err(FactorError::ZeroPivot(b + j));
+                            }
+                            if det < 0.0 {
+                                inertia.positive += 1;
+                                inertia.negative += 1;
+                            } else if a > 0.0 {
+                                inertia.positive += 2;
+                            } else {
+                                inertia.negative += 2;
+                            }
+                            d[b + j - d_base] = a;
+                            d[b + j + 1 - d_base] = c;
+                            d_off[b + j - d_base] = off;
+                            Ok(det)
+                        })?;
+                        j += 2;
+                        continue;
+                    }
                     let dj = fr[j * f + j];
                     if dj == 0.0 || !dj.is_finite() {
                         return Err(FactorError::ZeroPivot(b + j));
                     }
-                    d[b + j - d_off] = dj;
+                    d[b + j - d_base] = dj;
                     if dj > 0.0 {
                         inertia.positive += 1;
                     } else {
@@ -524,6 +664,7 @@ impl WithSimd for FactorOp<'_> {
                     {
                         *o = w * inv;
                     }
+                    j += 1;
                 }
                 if j1 < k {
                     let (left, right) = fr.split_at_mut(j1 * f);
@@ -724,6 +865,7 @@ impl Multifrontal {
                     range: 0..sym.n_supernodes(),
                     l: &mut self.l,
                     d: &mut self.d,
+                    d_off: &mut self.d_off,
                     stack: &mut self.stack,
                     front: &mut self.front,
                     top: 0,
@@ -737,6 +879,8 @@ impl Multifrontal {
                 let (l2, l3) = rest.split_at_mut(sym.val_ptr[second_end] - sym.val_ptr[first_end]);
                 let (d1, rest) = self.d.split_at_mut(sym.begin[first_end]);
                 let (d2, d3) = rest.split_at_mut(sym.begin[second_end] - sym.begin[first_end]);
+                let (o1, o2, o3) =
+                    split3(&mut self.d_off, sym.begin[first_end], sym.begin[second_end]);
                 let values = &self.values;
                 let (stack, front) = (&mut self.stack, &mut self.front);
                 let ws = &mut self.second;
@@ -749,6 +893,7 @@ impl Multifrontal {
                             range: 0..first_end,
                             l: l1,
                             d: d1,
+                            d_off: o1,
                             stack: &mut stack[..],
                             front: &mut front[..],
                             top: 0,
@@ -762,6 +907,7 @@ impl Multifrontal {
                             range: first_end..second_end,
                             l: l2,
                             d: d2,
+                            d_off: o2,
                             stack: &mut ws.stack,
                             front: &mut ws.front,
                             top: 0,
@@ -780,6 +926,7 @@ impl Multifrontal {
                             range: second_end..sym.n_supernodes(),
                             l: l3,
                             d: d3,
+                            d_off: o3,
                             stack,
                             front,
                             top: top1 + top2,
@@ -841,9 +988,7 @@ impl Multifrontal {
                     },
                     tmp,
                 });
-                for (xi, &di) in self.x.iter_mut().zip(&self.d) {
-                    *xi /= di;
-                }
+                diag_solve(&mut self.x, &self.d, &self.d_off, &sym.paired);
                 arch.dispatch(BackwardOp {
                     sym,
                     l,
@@ -912,13 +1057,18 @@ impl Multifrontal {
                     },
                     tmp: &mut tmp[..],
                 });
-                for (xi, &di) in x1
-                    .iter_mut()
-                    .chain(x2.iter_mut())
-                    .chain(x3.iter_mut())
-                    .zip(&self.d)
-                {
-                    *xi /= di;
+                // Pairs never straddle the parts (one supernode each).
+                for (x, r) in [
+                    (&mut *x1, 0..c1),
+                    (&mut *x2, c1..c2),
+                    (&mut *x3, c2..sym.dim),
+                ] {
+                    let (o, p) = if sym.paired.is_empty() {
+                        (&[][..], &[][..])
+                    } else {
+                        (&self.d_off[r.clone()], &sym.paired[r.clone()])
+                    };
+                    diag_solve(x, &self.d[r], o, p);
                 }
                 arch.dispatch(BackwardOp {
                     sym,
@@ -969,6 +1119,42 @@ impl Multifrontal {
             rhs[o] = *xi;
         }
     }
+}
+
+/// `x = D^-1 x` for the block diagonal `D` (`d` its diagonal, `d_off` the
+/// off-diagonals of the `2 x 2` blocks at `paired` columns; both empty
+/// without pairs).
+fn diag_solve(x: &mut [f64], d: &[f64], d_off: &[f64], paired: &[bool]) {
+    if paired.is_empty() {
+        for (xi, &di) in x.iter_mut().zip(d) {
+            *xi /= di;
+        }
+        return;
+    }
+    let mut j = 0;
+    while j < x.len() {
+        if paired[j] {
+            let (a, off, c) = (d[j], d_off[j], d[j + 1]);
+            let det = a * c - off * off;
+            let (y0, y1) = (x[j], x[j + 1]);
+            x[j] = (c * y0 - off * y1) / det;
+            x[j + 1] = (a * y1 - off * y0) / det;
+            j += 2;
+        } else {
+            x[j] /= d[j];
+            j += 1;
+        }
+    }
+}
+
+/// `v` split at `a` and `b`, or three empty slices if `v` is empty.
+fn split3(v: &mut [f64], a: usize, b: usize) -> (&mut [f64], &mut [f64], &mut [f64]) {
+    if v.is_empty() {
+        return (&mut [], &mut [], &mut []);
+    }
+    let (v1, rest) = v.split_at_mut(a);
+    let (v2, v3) = rest.split_at_mut(b - a);
+    (v1, v2, v3)
 }
 
 /// Fill and flops of an ordering without allocating a solver.
@@ -1174,6 +1360,123 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// `partner` pairing each defect row of a [`RingKkt`] with the
+    /// variable it weights most (`x0 + d % nv`, coefficient ~1).
+    fn ring_pairs(r: &RingKkt) -> Vec<usize> {
+        let n = r.n();
+        let mut partner = vec![usize::MAX; r.n() + r.m()];
+        for node in 0..r.nodes {
+            for d in 0..r.nd {
+                let (row, var) = (n + node * (r.nd + r.np) + d, node * r.nv + d % r.nv);
+                partner[row] = var;
+                partner[var] = row;
+            }
+        }
+        partner
+    }
+
+    /// Equality rows with an exactly zero diagonal (no static
+    /// regularisation): `1 x 1` pivots break down, the `2 x 2` pairs give
+    /// the quasi-definite inertia `(n, m)` and an accurate solve, for every
+    /// relaxation, for the nested-dissection order with the two halves side
+    /// by side, and with an indefinite `W` (inertia as faer's with a tiny
+    /// `dc`).
+    #[test]
+    fn pairs_factorise_unregularised_equality_rows() {
+        for (periodic, shift) in [(true, 4.0), (false, 4.0), (true, -1.0)] {
+            let ring = RingKkt {
+                nodes: 300,
+                periodic,
+                shift,
+                dc: 0.0,
+                ..Default::default()
+            };
+            let m = ring.build();
+            let partner = ring_pairs(&ring);
+            let (mut single, slot1) =
+                Multifrontal::new(m.dim, &m.entries, OrderingKind::Amd, Relaxation::None)
+                    .expect("symbolic");
+            load(&mut single, &slot1, &m.values);
+            assert!(single.factor().is_err(), "a zero pivot without pairs");
+            // Reference inertia: faer with dc = 1e-12 (same inertia when W
+            // is positive definite; for the indefinite W the check of
+            // `ring_matches_faer` at dc = 1e-11).
+            let reg = RingKkt { dc: 1e-12, ..ring }.build();
+            let (mut faer, fs) =
+                FaerLdl::new(reg.dim, &reg.entries, FactorMode::Auto, 1).expect("faer");
+            load(&mut faer, &fs, &reg.values);
+            let want = faer.factor().expect("faer factor");
+            if shift > 0.0 {
+                assert_eq!((want.positive, want.negative), (ring.n(), ring.m()));
+            }
+            for (ordering, parallel) in
+                [(OrderingKind::Amd, false), (OrderingKind::Bisection, true)]
+            {
+                for relax in [Relaxation::None, Relaxation::default()] {
+                    let (mut mf, slot) = Multifrontal::new_paired(
+                        m.dim, &m.entries, ordering, relax, parallel, &partner,
+                    )
+                    .expect("symbolic with pairs");
+                    assert!(mf.is_paired());
+                    assert_eq!(
+                        mf.sym.paired.iter().filter(|&&p| p).count(),
+                        ring.nodes * ring.nd
+                    );
+                    if ordering == OrderingKind::Bisection {
+                        assert!(mf.split.is_some(), "the ring is cut in two");
+                    }
+                    load(&mut mf, &slot, &m.values);
+                    let got = mf.factor().expect("2 x 2 pivots");
+                    assert_eq!(
+                        got, want,
+                        "{ordering:?} {relax:?} periodic {periodic} shift {shift}"
+                    );
+                    let b: Vec<f64> = (0..m.dim).map(|i| (0.3 * i as f64).cos()).collect();
+                    let mut x = b.clone();
+                    mf.solve_in_place(&mut x);
+                    let r = residual(&m, &x, &b);
+                    assert!(
+                        r < 1e-12,
+                        "backward error {r:e}, {ordering:?} {relax:?} shift {shift}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn pairs_must_be_a_matching_along_entries() {
+        let e = [(0, 0), (1, 1), (2, 2), (0, 1), (1, 2)];
+        let none = usize::MAX;
+        let bad = [
+            vec![1, none, none], // not symmetric
+            vec![2, none, 0],    // (0, 2) is not an entry
+            vec![1, 0],          // wrong length
+            vec![0, none, none], // paired with itself
+        ];
+        for partner in bad {
+            let r = Multifrontal::new_paired(
+                3,
+                &e,
+                OrderingKind::Amd,
+                Relaxation::None,
+                false,
+                &partner,
+            );
+            assert!(matches!(r, Err(SymbolicError::BadPairs(3))), "{partner:?}");
+        }
+        let (mf, _) = Multifrontal::new_paired(
+            3,
+            &e,
+            OrderingKind::Amd,
+            Relaxation::None,
+            false,
+            &[1, 0, none],
+        )
+        .expect("a valid pair");
+        assert!(mf.is_paired());
     }
 
     /// Counts the heap allocations of the current thread (the tests run on

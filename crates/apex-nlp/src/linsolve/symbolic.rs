@@ -196,6 +196,9 @@ pub(crate) struct Symbolic {
     pub front_pos: Vec<u32>,
     /// Peak size of the update-matrix stack (`f64`s).
     pub stack_len: usize,
+    /// `paired[j]`: columns `j` and `j + 1` (same supernode) are one `2 x 2`
+    /// pivot. Empty when no pairs were asked for.
+    pub paired: Vec<bool>,
     pub stats: FactorStats,
 }
 
@@ -228,6 +231,10 @@ pub enum SymbolicError {
     /// The ordering is not a permutation of `0..dim`.
     #[error("the ordering is not a permutation of 0..{0}")]
     BadPermutation(usize),
+    /// The `2 x 2` pivot pairs are not a matching of `0..dim` along
+    /// entries of the pattern.
+    #[error("the pivot pairs are not a matching of 0..{0} along entries of the matrix")]
+    BadPairs(usize),
 }
 
 /// Upper CSC (rows sorted) of the symmetric matrix with entries `(r, c)`
@@ -439,6 +446,8 @@ pub(crate) struct Partition {
     begin: Vec<usize>,
     /// Pattern rows of every supernode (predicted; checked in debug builds).
     npat: Vec<usize>,
+    /// See [`Symbolic::paired`].
+    paired: Vec<bool>,
     /// Every statistic but [`FactorStats::update_runs`].
     pub stats: FactorStats,
 }
@@ -453,16 +462,74 @@ pub(crate) fn analyse(
     order: &[usize],
     relax: Relaxation,
 ) -> Result<(Symbolic, Vec<usize>), SymbolicError> {
-    finish(partition(dim, entries, order, relax)?, entries)
+    finish(partition(dim, entries, order, relax, &[])?, entries)
 }
 
-/// Steps 1-3 of [`analyse`].
+/// `order` with the two indices of every pair next to each other, at the
+/// position of the one that comes later (the earlier one waits for it).
+/// Moving an index later keeps a nested-dissection order valid: a part's
+/// index joins its partner in the separator, never the other part.
+fn pair_adjacent(order: &[usize], partner: &[usize]) -> Vec<usize> {
+    let mut waiting = vec![false; order.len()];
+    let mut out = Vec::with_capacity(order.len());
+    for &i in order {
+        let q = partner[i];
+        if q == NONE {
+            out.push(i);
+        } else if waiting[q] {
+            out.push(q);
+            out.push(i);
+        } else {
+            waiting[i] = true;
+        }
+    }
+    out
+}
+
+/// Checks that `partner` is a symmetric matching of `0..dim` whose pairs
+/// are entries of the pattern (so that each pair is one `2 x 2` block of
+/// the factor's diagonal). Empty: no pairs.
+pub(crate) fn check_pairs(
+    dim: usize,
+    entries: &[(usize, usize)],
+    partner: &[usize],
+) -> Result<(), SymbolicError> {
+    if partner.is_empty() {
+        return Ok(());
+    }
+    let bad = || SymbolicError::BadPairs(dim);
+    if partner.len() != dim {
+        return Err(bad());
+    }
+    for (i, &q) in partner.iter().enumerate() {
+        if q != NONE && (q >= dim || q == i || partner[q] != i) {
+            return Err(bad());
+        }
+    }
+    let mut linked = vec![false; dim];
+    for &(r, c) in entries {
+        if r < dim && c < dim && r != c && partner[r] == c {
+            linked[r] = true;
+            linked[c] = true;
+        }
+    }
+    if (0..dim).any(|i| partner[i] != NONE && !linked[i]) {
+        return Err(bad());
+    }
+    Ok(())
+}
+
+/// Steps 1-3 of [`analyse`]. `partner[i]` (or [`NONE`]) pairs index `i`
+/// with another for a `2 x 2` pivot (empty: none); the pairs are kept
+/// adjacent and in one supernode.
 pub(crate) fn partition(
     dim: usize,
     entries: &[(usize, usize)],
     order: &[usize],
     relax: Relaxation,
+    partner: &[usize],
 ) -> Result<Partition, SymbolicError> {
+    check_pairs(dim, entries, partner)?;
     if order.len() != dim {
         return Err(SymbolicError::BadPermutation(dim));
     }
@@ -473,6 +540,16 @@ pub(crate) fn partition(
         }
         inv[old] = new;
     }
+    let adjusted;
+    let order = if partner.is_empty() {
+        order
+    } else {
+        adjusted = pair_adjacent(order, partner);
+        for (new, &old) in adjusted.iter().enumerate() {
+            inv[old] = new;
+        }
+        &adjusted[..]
+    };
     if dim >= u32::MAX as usize {
         return Err(SymbolicError::TooLarge(dim));
     }
@@ -485,7 +562,17 @@ pub(crate) fn partition(
     drop((cp, ri));
     let cc0 = col_counts(dim, &lcp, &lri, &parent0, &postorder(&parent0, &[]));
     drop((lcp, lri));
-    let post = postorder(&parent0, &cc0);
+    // The first index of a pair is a child of the second (their entry is
+    // the first below the diagonal); visited last, it stays next to it.
+    let mut weight = cc0.clone();
+    for (j, w) in weight.iter_mut().enumerate() {
+        let q = partner.get(order[j]).copied().unwrap_or(NONE);
+        if q != NONE && inv[q] == j + 1 {
+            debug_assert_eq!(parent0[j], j + 1, "a pair is parent and child");
+            *w = usize::MAX;
+        }
+    }
+    let post = postorder(&parent0, &weight);
     let perm: Vec<usize> = post.iter().map(|&p| order[p]).collect();
     let mut pos = vec![0usize; dim];
     for (new, &old) in post.iter().enumerate() {
@@ -499,6 +586,24 @@ pub(crate) fn partition(
         })
         .collect();
     let cc: Vec<usize> = post.iter().map(|&j| cc0[j]).collect();
+    // `pair_next[j]`: column `j + 1` is `j`'s partner (postorder labels).
+    let pair_next: Vec<bool> = if partner.is_empty() {
+        Vec::new()
+    } else {
+        (0..dim)
+            .map(|j| {
+                let q = partner[perm[j]];
+                q != NONE && j + 1 < dim && perm[j + 1] == q
+            })
+            .collect()
+    };
+    if !partner.is_empty() {
+        let n_pairs = partner.iter().filter(|&&q| q != NONE).count() / 2;
+        let adjacent = pair_next.iter().filter(|&&b| b).count();
+        if adjacent != n_pairs {
+            return Err(SymbolicError::BadPairs(dim));
+        }
+    }
 
     // 2. Fundamental supernodes.
     let mut nchild = vec![0usize; dim];
@@ -545,14 +650,31 @@ pub(crate) fn partition(
     // Candidates by the flops the merge adds, cheapest first.
     let mut merged_into = vec![NONE; nf];
     let mut cand: Vec<(f64, usize)> = Vec::new();
+    let forced = |c: usize| {
+        let last = fbegin[c + 1] - 1;
+        !pair_next.is_empty() && pair_next[last]
+    };
     for p in 0..nf {
         cand.clear();
-        cand.extend(fkids[fkp[p]..fkp[p + 1]].iter().map(|&c| {
-            (
-                front_flops(gk[c] + gk[p], fpat[p]) - front_flops(gk[c], fpat[c]),
-                c,
-            )
-        }));
+        // A pair split between a child and its parent: always merged.
+        for &c in &fkids[fkp[p]..fkp[p + 1]] {
+            if forced(c) {
+                merged_into[c] = p;
+                gk[p] += gk[c];
+                gnz[p] += gnz[c];
+            }
+        }
+        cand.extend(
+            fkids[fkp[p]..fkp[p + 1]]
+                .iter()
+                .filter(|&&c| !forced(c))
+                .map(|&c| {
+                    (
+                        front_flops(gk[c] + gk[p], fpat[p]) - front_flops(gk[c], fpat[c]),
+                        c,
+                    )
+                }),
+        );
         cand.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         for &(_, c) in &cand {
             if relax.accepts((gk[c], fpat[c], gnz[c]), (gk[p], fpat[p], gnz[p])) {
@@ -605,11 +727,34 @@ pub(crate) fn partition(
         }
     }
     begin.push(dim);
+    let paired: Vec<bool> = if pair_next.is_empty() {
+        Vec::new()
+    } else {
+        (0..dim)
+            .map(|j| {
+                j + 1 < dim && new_of_old[j + 1] == new_of_old[j] + 1 && pair_next[new_of_old[j]]
+            })
+            .collect()
+    };
     let perm: Vec<usize> = new_of_old.iter().map(|&c| perm[c]).collect();
     for (new, &old) in perm.iter().enumerate() {
         inv[old] = new;
     }
     let ns = begin.len() - 1;
+    if !pair_next.is_empty() {
+        // Every pair adjacent and inside one supernode.
+        let n_pairs = pair_next.iter().filter(|&&b| b).count();
+        let mut sup_of = vec![0usize; dim];
+        for s in 0..ns {
+            sup_of[begin[s]..begin[s + 1]].fill(s);
+        }
+        let ok = (0..dim)
+            .filter(|&j| paired[j])
+            .all(|j| sup_of[j] == sup_of[j + 1]);
+        if !ok || paired.iter().filter(|&&b| b).count() != n_pairs {
+            return Err(SymbolicError::BadPairs(dim));
+        }
+    }
     let mut stats = FactorStats {
         dim,
         nnz_l: cc.iter().sum(),
@@ -631,6 +776,7 @@ pub(crate) fn partition(
         inv,
         begin,
         npat,
+        paired,
         stats,
     })
 }
@@ -647,6 +793,7 @@ pub(crate) fn finish(
         inv,
         begin,
         npat,
+        paired,
         stats: predicted,
     } = part;
     let ns = begin.len() - 1;
@@ -820,6 +967,7 @@ pub(crate) fn finish(
             slot_of_col,
             front_pos,
             stack_len: peak,
+            paired,
             stats,
         },
         slot,
@@ -846,6 +994,21 @@ mod tests {
             }
         }
         cc
+    }
+
+    #[test]
+    fn pairs_move_to_the_later_partner() {
+        let none = NONE;
+        // pairs (0, 3) and (1, 4)
+        let partner = [3, 4, none, 0, 1];
+        assert_eq!(
+            pair_adjacent(&[2, 0, 1, 3, 4], &partner),
+            vec![2, 0, 3, 1, 4]
+        );
+        assert_eq!(
+            pair_adjacent(&[4, 3, 2, 1, 0], &partner),
+            vec![2, 4, 1, 3, 0]
+        );
     }
 
     /// A xorshift generator of integers in `0..m` (deterministic test data).
@@ -951,7 +1114,7 @@ mod tests {
                 Relaxation::default(),
                 Relaxation::cholmod(),
             ] {
-                let part = partition(n, &e, &order, relax).expect("partition");
+                let part = partition(n, &e, &order, relax, &[]).expect("partition");
                 let npat = part.npat.clone();
                 let predicted = part.stats;
                 let sym = finish(part, &e).expect("finish").0;
