@@ -38,7 +38,9 @@
 //!   `L D L^T` (apex's own multifrontal factorisation by default, faer's as
 //!   the alternative: [`linsolve::FactorMode`]) with a fill-reducing
 //!   ordering and a symbolic analysis computed once per solve gives the
-//!   inertia from the signs of `D`. Wrong inertia or
+//!   inertia from the signs of `D` (and, where the multifrontal backend
+//!   pairs a constraint row with a variable in a static `2 x 2` pivot,
+//!   from the block's determinant: [`Settings::linsolve_pivot_pairs`]). Wrong inertia or
 //!   singularity is corrected by IPOPT's `delta_w`/`delta_c` heuristic
 //!   (Sec. 3.1, Algorithm IC); every solve is checked, and refined if needed,
 //!   on the full primal-dual system. Why an unpivoted factorisation is sound

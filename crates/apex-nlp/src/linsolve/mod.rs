@@ -19,7 +19,10 @@
 //!    allocates.
 //!
 //! The factorisation is an *unpivoted* `L D L^T` (faer has no pivoting
-//! across supernodes, the multifrontal backend none at all), so the signs of `D` are the inertia of the matrix
+//! across supernodes, the multifrontal backend none at all: its order is
+//! fixed by the symbolic analysis, including the static `2 x 2` pivots it
+//! may be given, [`Multifrontal::new_paired`]), so the signs of `D` (of
+//! its `2 x 2` blocks' eigenvalues) are the inertia of the matrix
 //! (Sylvester's law of inertia) whenever the factorisation exists. Why that
 //! is a sound basis for IPOPT's inertia correction is explained in
 //! [`crate::kkt`].
