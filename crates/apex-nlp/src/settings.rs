@@ -221,7 +221,8 @@ pub struct Settings {
     pub reg_jacobian_perturbation: f64,
     /// `kappa_c`. Default `0.25` (`jacobian_regularization_exponent`).
     pub reg_jacobian_perturbation_exponent: f64,
-    /// Constraint regularisation always present in the factorised matrix,
+    /// Constraint regularisation always present in the factorised matrix
+    /// (but for rows in a `2 x 2` pivot, [`Settings::linsolve_pivot_pairs`]),
     /// so that its `(2,2)` block is negative definite and the unpivoted
     /// `L D L^T` exists whenever `W + Sigma + delta_w I` is positive definite
     /// (see [`crate::kkt`]). Iterative refinement solves the system without
