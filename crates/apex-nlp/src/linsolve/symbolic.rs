@@ -452,6 +452,13 @@ pub(crate) struct Partition {
     pub stats: FactorStats,
 }
 
+impl Partition {
+    /// Its order (`perm[new] = old`; supernodes contiguous).
+    pub(crate) fn order(&self) -> &[usize] {
+        &self.perm
+    }
+}
+
 /// Full symbolic analysis of the symmetric matrix with entries `entries`
 /// (either triangle) in the fill-reducing order `order` (`order[new] =
 /// old`); the order is refined by a postorder of the elimination tree.
