@@ -1,6 +1,12 @@
 //! Development aid: solve the scalable problems at several sizes and print
 //! errors, iterations and timings.
 //! `cargo run --release -p apex-nlp --example scalable_run -- [bd|brach] N...`
+//!
+//! Settings from the environment: `PL` print level, `THETA`
+//! (`mu_superlinear_decrease_power`), `KMU` (`mu_linear_decrease_factor`),
+//! `TOL`, `RELAX` (`bound_relax_factor`), `THREADS` (`linsolve_threads`),
+//! `DC` (`reg_static_jacobian`), `NOPAIRS` (no `2 x 2` pivot pairs),
+//! `MONOTONE` / `ADAPTIVE` (`mu_strategy`).
 use apex_nlp::{Nlp, Settings, solve};
 use apex_testproblems::scalable::{Brachistochrone, BrysonDenham};
 
