@@ -259,8 +259,11 @@ impl Multifrontal {
                 // one more partition, no other ordering (on Bryson-Denham
                 // the same fill, where AMD of the graph with each pair one
                 // vertex fills twice the flops).
-                let paired = partition(dim, entries, part.order(), relax, partner)?;
-                if paired.stats.cost() <= 1.1 * part.stats.cost() {
+                // (`partner` was checked above; should the pairs still not
+                // fit, the 1 x 1 choice stands)
+                if let Ok(paired) = partition(dim, entries, part.order(), relax, partner)
+                    && paired.stats.cost() <= 1.1 * part.stats.cost()
+                {
                     part = paired;
                 }
             }
