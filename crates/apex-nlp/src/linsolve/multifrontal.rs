@@ -534,12 +534,13 @@ fn pivot_2x2<S: Simd>(
 
 /// The `2 x 2` pivot pairs ([`Multifrontal::new_paired`]) are tried only
 /// for factors this sparse (supernodal multiply-adds per column of the
-/// best `1 x 1` candidate): there, as in the chain of Bryson-Denham (30
-/// per column), a pair's two columns have nearly the same pattern and
-/// pairing adds no fill. In the fronts of the lap-time KKT matrices (150
-/// per column for the point mass, 470-580 for the single-track car) it
-/// fills 2.7-4 times the flops; not trying it there keeps the symbolic
-/// analysis as fast as without pairs.
+/// best `1 x 1` order of the whole matrix): there, as in the chain of
+/// Bryson-Denham (30 per column), a pair's two columns have nearly the
+/// same pattern and pairing adds no fill. The brachistochrone has 71 per
+/// column (pairs would cost 15 % more), the lap-time KKT matrices 80-95
+/// (point mass) and 340-590 (single track; pairs fill 2.7-4 times the
+/// flops there); not trying them keeps their symbolic analysis as fast as
+/// without pairs.
 const PAIR_FLOPS_PER_COLUMN: f64 = 64.0;
 
 /// Panel block width of the partial factorisation of a front.
