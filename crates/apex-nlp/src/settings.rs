@@ -286,7 +286,8 @@ pub struct Settings {
     /// growth of a row eliminated before its variables (pivot `-dc`, then
     /// terms of size `1 / dc`): the backward error of the Bryson-Denham
     /// N = 100 000 factorisation drops from 4.6e-7 to 2e-16 at the same
-    /// fill. On the lap-time KKT matrices they would cost 1.6 (point mass)
+    /// fill (a development probe on the matrix written by
+    /// `APEX_NLP_DUMP_KKT`). On the lap-time KKT matrices they would cost 1.6 (point mass)
     /// to 2.7-4 (single track) times the predicted work (measured with the
     /// pairs moved together in AMD's order and with AMD of the graph with
     /// each pair one vertex) and are not tried. Default `true`.

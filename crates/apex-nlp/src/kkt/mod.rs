@@ -52,8 +52,9 @@
 //!    4 of 22 sampled matrices; with `dc >= 1e-10` on none). The same
 //!    growth limits the factorisation's accuracy: its backward error on the
 //!    Hermite-Simpson Mugello KKT matrix of the st-dq stage's second
-//!    iteration is 1.5e-6 (with `dc = 1e-8`, 1.5e-9), so that nearly every
-//!    solve takes one refinement step.
+//!    factorisation is 1.5e-6 (with `dc` about 1e-8, 1.5e-9; a development
+//!    probe on the matrix written by `APEX_NLP_DUMP_KKT`, random right-hand
+//!    side), so that nearly every solve takes one refinement step.
 //!
 //!    The exception: with `linsolve_pivot_pairs` (default) and a factor
 //!    sparse enough, the multifrontal backend eliminates a constraint row

@@ -168,16 +168,16 @@ impl PdSystem {
             *d = s + dw;
         }
         let dc_factor = dc + self.dc_static;
-        for (d, &active) in diag_c.iter_mut().zip(&lay.row_active) {
-            *d = if active { -dc_factor } else { -1.0 };
-        }
-        // A row in a 2 x 2 pivot needs no static regularisation (its block
-        // [h a; a -dc] is nonsingular with a != 0): the factorised matrix is
-        // then the system itself and its solve needs no refinement.
-        for ((d, &p), &active) in diag_c.iter_mut().zip(paired).zip(&lay.row_active) {
-            if p && active {
-                *d = -dc;
-            }
+        for (i, (d, &active)) in diag_c.iter_mut().zip(&lay.row_active).enumerate() {
+            // A row in a 2 x 2 pivot needs no static regularisation (its
+            // block [h a; a -dc] is nonsingular with a != 0): the factorised
+            // matrix is then the system itself, its solve needs no refinement.
+            let in_pair = paired.get(i).copied().unwrap_or(false);
+            *d = match (active, in_pair) {
+                (false, _) => -1.0,
+                (true, true) => -dc,
+                (true, false) => -dc_factor,
+            };
         }
         for k in 0..lay.na {
             diag_c[lay.aux_row[k]] -= 1.0 / self.d_aux[k];

@@ -540,7 +540,8 @@ fn pivot_2x2<S: Simd>(
 /// column (pairs would cost 15 % more), the lap-time KKT matrices 80-95
 /// (point mass) and 340-590 (single track; pairs fill 2.7-4 times the
 /// flops there); not trying them keeps their symbolic analysis as fast as
-/// without pairs.
+/// without pairs. (Figures from a development build that printed the
+/// candidates' statistics.)
 const PAIR_FLOPS_PER_COLUMN: f64 = 64.0;
 
 /// Panel block width of the partial factorisation of a front.

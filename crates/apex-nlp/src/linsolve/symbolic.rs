@@ -527,8 +527,8 @@ pub(crate) fn check_pairs(
 }
 
 /// Steps 1-3 of [`analyse`]. `partner[i]` (or [`NONE`]) pairs index `i`
-/// with another for a `2 x 2` pivot (empty: none); the pairs are kept
-/// adjacent and in one supernode.
+/// with another for a `2 x 2` pivot (empty: none; checked by the caller
+/// with [`check_pairs`]); the pairs are kept adjacent and in one supernode.
 pub(crate) fn partition(
     dim: usize,
     entries: &[(usize, usize)],
@@ -536,7 +536,6 @@ pub(crate) fn partition(
     relax: Relaxation,
     partner: &[usize],
 ) -> Result<Partition, SymbolicError> {
-    check_pairs(dim, entries, partner)?;
     if order.len() != dim {
         return Err(SymbolicError::BadPermutation(dim));
     }
@@ -604,13 +603,6 @@ pub(crate) fn partition(
             })
             .collect()
     };
-    if !partner.is_empty() {
-        let n_pairs = partner.iter().filter(|&&q| q != NONE).count() / 2;
-        let adjacent = pair_next.iter().filter(|&&b| b).count();
-        if adjacent != n_pairs {
-            return Err(SymbolicError::BadPairs(dim));
-        }
-    }
 
     // 2. Fundamental supernodes.
     let mut nchild = vec![0usize; dim];
@@ -750,7 +742,7 @@ pub(crate) fn partition(
     let ns = begin.len() - 1;
     if !pair_next.is_empty() {
         // Every pair adjacent and inside one supernode.
-        let n_pairs = pair_next.iter().filter(|&&b| b).count();
+        let n_pairs = partner.iter().filter(|&&q| q != NONE).count() / 2;
         let mut sup_of = vec![0usize; dim];
         for s in 0..ns {
             sup_of[begin[s]..begin[s + 1]].fill(s);
