@@ -20,7 +20,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
 
 use super::mm::{DumpRequest, write_matrix_market};
-use super::{FactorError, FactorMode, Inertia, LdlSolver, csc_from_entries};
+use super::{FactorError, FactorMode, Inertia, LdlSolver, csc_from_entries, upper_pattern};
 
 /// Sparse `L D L^T` of faer with a fixed pattern, stored in the fill-reducing
 /// order.
@@ -92,9 +92,7 @@ impl FaerLdl {
         threads: usize,
     ) -> Result<(Self, Vec<usize>), SymbolicError> {
         // 1. AMD on the upper triangle of the original matrix.
-        let upper: Vec<(usize, usize)> =
-            entries.iter().map(|&(r, c)| (r.min(c), r.max(c))).collect();
-        let (cp, ri, _) = csc_from_entries(dim, &upper);
+        let (cp, ri) = upper_pattern(dim, || entries.iter().copied());
         let threshold = match mode {
             FactorMode::Auto | FactorMode::Faer | FactorMode::Multifrontal => {
                 SupernodalThreshold::AUTO

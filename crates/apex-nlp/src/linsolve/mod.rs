@@ -123,6 +123,58 @@ pub(crate) fn csc_from_entries(
     (col_ptr, row_idx, slot)
 }
 
+/// Compressed-column pattern of one triangle of the symmetric matrix whose
+/// entries (either triangle) `entries()` lists, twice (e.g. relabelled or
+/// filtered on the fly): entry `(a, b)` is row `min(a, b)` of column
+/// `max(a, b)`. Returns `(col_ptr, row_idx)`, rows sorted and unique within
+/// columns: the pattern of [`csc_from_entries`] without the slots.
+///
+/// For the symbolic analysis, which builds such a pattern for every
+/// candidate ordering: it writes one index per entry (where
+/// [`csc_from_entries`] writes the mapped pairs, `(row, entry)` pairs and
+/// the slots, four times the memory), which matters once the matrix
+/// leaves the cache (Bryson-Denham at N = 1e5-1e6).
+pub(crate) fn upper_pattern<I: Iterator<Item = (usize, usize)>>(
+    dim: usize,
+    entries: impl Fn() -> I,
+) -> (Vec<usize>, Vec<usize>) {
+    let mut ptr = vec![0usize; dim + 1];
+    for (a, b) in entries() {
+        ptr[a.max(b) + 1] += 1;
+    }
+    for j in 0..dim {
+        ptr[j + 1] += ptr[j];
+    }
+    let mut next = ptr[..dim].to_vec();
+    let mut rows = vec![0usize; ptr[dim]];
+    for (a, b) in entries() {
+        let col = a.max(b);
+        rows[next[col]] = a.min(b);
+        next[col] += 1;
+    }
+    drop(next);
+    // Sort each column, drop duplicates, compact in place.
+    let mut w = 0;
+    let mut start = 0;
+    for c in 0..dim {
+        let end = ptr[c + 1];
+        rows[start..end].sort_unstable();
+        let mut last = usize::MAX;
+        for q in start..end {
+            let r = rows[q];
+            if r != last {
+                rows[w] = r;
+                w += 1;
+                last = r;
+            }
+        }
+        ptr[c + 1] = w;
+        start = end;
+    }
+    rows.truncate(w);
+    (ptr, rows)
+}
+
 /// Which backend factorises the KKT matrix, and how.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -142,4 +194,41 @@ pub enum FactorMode {
     /// [`OrderingKind::Cheapest`] (AMD or the input order) and the default
     /// relaxed amalgamation.
     Multifrontal,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both triangles, duplicates, empty columns: the pattern of
+    /// `upper_pattern` is `csc_from_entries`' of the upper triangle.
+    #[test]
+    fn upper_pattern_is_the_pattern_of_csc_from_entries() {
+        let dim = 50;
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) as usize
+        };
+        let mut entries: Vec<(usize, usize)> =
+            (0..400).map(|_| (next() % dim, next() % dim)).collect();
+        entries.extend(entries.clone()[..40].iter().map(|&(r, c)| (c, r)));
+        let upper: Vec<(usize, usize)> =
+            entries.iter().map(|&(r, c)| (r.min(c), r.max(c))).collect();
+        let (cp, ri, _) = csc_from_entries(dim, &upper);
+        assert_eq!(upper_pattern(dim, || entries.iter().copied()), (cp, ri));
+        // relabelled on the fly, as the symbolic analysis does
+        let inv: Vec<usize> = (0..dim).map(|i| (i * 7) % dim).collect();
+        let moved: Vec<(usize, usize)> = entries
+            .iter()
+            .map(|&(r, c)| (inv[r].min(inv[c]), inv[r].max(inv[c])))
+            .collect();
+        let (cp, ri, _) = csc_from_entries(dim, &moved);
+        assert_eq!(
+            upper_pattern(dim, || entries.iter().map(|&(r, c)| (inv[r], inv[c]))),
+            (cp, ri)
+        );
+    }
 }

@@ -4,7 +4,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::SymbolicSparseColMatRef;
 use faer::sparse::linalg::amd;
 
-use super::csc_from_entries;
+use super::upper_pattern;
 
 /// Which symmetric ordering the symbolic analysis uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -117,21 +117,19 @@ fn order_parts(
                 local[v] = np + j;
             }
         }
-        let mut sub: Vec<(usize, usize)> = entries
-            .iter()
-            .filter(|&&(r, c)| local[r] != usize::MAX && local[c] != usize::MAX)
-            .map(|&(r, c)| (local[r], local[c]))
-            .collect();
-        let n_sub = if attach {
-            for a in 0..sep.len() {
-                sub.extend((0..a).map(|b| (np + b, np + a)));
-            }
-            np + sep.len()
-        } else {
-            np
+        // The part's entries, and with `attach` the separator's clique.
+        let n_sub = if attach { np + sep.len() } else { np };
+        let ns = if attach { sep.len() } else { 0 };
+        let sub = || {
+            entries
+                .iter()
+                .filter(|&&(r, c)| local[r] != usize::MAX && local[c] != usize::MAX)
+                .map(|&(r, c)| (local[r], local[c]))
+                .chain((0..ns).flat_map(move |a| (0..a).map(move |b| (np + b, np + a))))
         };
+        let (cp, ri) = upper_pattern(n_sub, sub);
         perm.extend(
-            amd_order(n_sub, &sub)
+            amd_of_pattern(n_sub, &cp, &ri)
                 .into_iter()
                 .filter(|&j| j < np)
                 .map(|j| part[j]),
@@ -233,10 +231,15 @@ fn level_cut(dim: usize, entries: &[(usize, usize)]) -> Option<[Vec<usize>; 3]> 
 }
 
 fn amd_order(dim: usize, entries: &[(usize, usize)]) -> Vec<usize> {
-    let upper: Vec<(usize, usize)> = entries.iter().map(|&(r, c)| (r.min(c), r.max(c))).collect();
-    let (cp, ri, _) = csc_from_entries(dim, &upper);
+    let (cp, ri) = upper_pattern(dim, || entries.iter().copied());
+    amd_of_pattern(dim, &cp, &ri)
+}
+
+/// AMD of the symmetric matrix whose upper triangle has the pattern `(cp,
+/// ri)` (rows sorted and unique within columns).
+fn amd_of_pattern(dim: usize, cp: &[usize], ri: &[usize]) -> Vec<usize> {
     let nnz = ri.len();
-    let a = SymbolicSparseColMatRef::new_checked(dim, dim, &cp, None, &ri);
+    let a = SymbolicSparseColMatRef::new_checked(dim, dim, cp, None, ri);
     let mut perm = vec![0usize; dim];
     let mut perm_inv = vec![0usize; dim];
     let mut buf = MemBuffer::new(amd::order_scratch::<usize>(dim, nnz));

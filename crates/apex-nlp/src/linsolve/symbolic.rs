@@ -15,7 +15,7 @@
 //! "The multifrontal method for sparse matrix solution: theory and
 //! practice", SIAM Review 34(1).
 
-use super::csc_from_entries;
+use super::{csc_from_entries, upper_pattern};
 
 const NONE: usize = usize::MAX;
 
@@ -244,15 +244,7 @@ fn permuted_upper(
     entries: &[(usize, usize)],
     inv: &[usize],
 ) -> (Vec<usize>, Vec<usize>) {
-    let e: Vec<(usize, usize)> = entries
-        .iter()
-        .map(|&(r, c)| {
-            let (a, b) = (inv[r], inv[c]);
-            (a.min(b), a.max(b))
-        })
-        .collect();
-    let (cp, ri, _) = csc_from_entries(dim, &e);
-    (cp, ri)
+    upper_pattern(dim, || entries.iter().map(|&(r, c)| (inv[r], inv[c])))
 }
 
 /// Elimination tree of the matrix whose upper CSC is `(cp, ri)`.
