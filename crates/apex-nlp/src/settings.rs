@@ -261,7 +261,7 @@ pub struct Settings {
     /// ensembles run in parallel), `0` = all rayon threads, `k` = `k`
     /// rayon threads (faer's backend). For the multifrontal backend any
     /// value but `1` orders the KKT matrix by one level of nested
-    /// dissection when that costs at most 10 % more work and factorises
+    /// dissection when that costs at most 25 % more work and factorises
     /// and solves the two halves side by side (`cargo bench -p
     /// apex-benches --bench kkt -- /mf`: Mugello Hermite-Simpson KKT
     /// factorisation 12.7 -> 7.7 ms, trapezoidal 4.6 -> 2.3 ms). The

@@ -126,7 +126,9 @@ fn pivot_pairs_spare_refinement_on_bryson_denham() {
     let per_factor = |sol: &apex_nlp::Solution| {
         sol.stats.solve.count as f64 / sol.stats.factorization.count as f64
     };
-    // Measured: 1.24 solves per factorisation with the pairs, 2.13 without.
-    assert!(per_factor(&paired) < 1.6, "{}", per_factor(&paired));
-    assert!(per_factor(&single) > 1.9, "{}", per_factor(&single));
+    // Measured: 1.21 solves per factorisation with the pairs, 1.87 without
+    // (1.24 and 2.13 in the whole-matrix order, before the bisection cut
+    // was taken up to `CUT_MAX_EXTRA_COST` = 1.25 times its work).
+    assert!(per_factor(&paired) < 1.5, "{}", per_factor(&paired));
+    assert!(per_factor(&single) > 1.7, "{}", per_factor(&single));
 }

@@ -217,12 +217,8 @@ impl Multifrontal {
                     rayon::join(|| of(OrderingKind::Amd), || of(OrderingKind::Natural));
                 Ok(cheaper(amd?, natural?))
             };
-            // Two subtrees side by side run in 0.5-0.7 of the time of one
-            // pass (measured on the lap-time KKT matrices), but the cut may
-            // add work and change which pivots meet a zero curvature first:
-            // on Bryson-Denham (a chain, 20 % more predicted work) it took
-            // more iterations (29 / 34 against 26 / 23 at N = 10 000 /
-            // 100 000). Only a cut that costs at most 10 % more is taken.
+            // The cut is taken when it costs at most `CUT_MAX_EXTRA_COST`
+            // times the whole-matrix choice (see there).
             // The cut comes with two orders of its parts
             // (`bisection_orders`); the cheaper is the candidate (the first
             // of equals).
@@ -249,7 +245,9 @@ impl Multifrontal {
             // `Settings::linsolve_pivot_pairs`).
             let (unpaired, cut) = rayon::join(whole, cut);
             let mut part = unpaired?;
-            if let Some(cut) = cut?.filter(|c| c.stats.cost() <= 1.1 * part.stats.cost()) {
+            if let Some(cut) =
+                cut?.filter(|c| c.stats.cost() <= CUT_MAX_EXTRA_COST * part.stats.cost())
+            {
                 part = cut;
             }
             if !partner.is_empty()
@@ -543,6 +541,23 @@ fn pivot_2x2<S: Simd>(
 /// without pairs. (Figures from a development build that printed the
 /// candidates' statistics.)
 const PAIR_FLOPS_PER_COLUMN: f64 = 64.0;
+
+/// The bisection cut ([`OrderingKind::Bisection`]) is taken when its
+/// predicted cost is at most this many times the whole-matrix choice's:
+/// its two subtrees run side by side in 0.5-0.7 of the time of one pass
+/// (measured on the lap-time KKT matrices), so a cut with somewhat more
+/// work still factorises and solves faster on two cores. On Bryson-Denham
+/// (a chain; the cut costs 1.19 times the whole order) taking it kept the
+/// iterations (27 / 25 at N = 10 000 / 100 000) and cut the solve from
+/// 0.210 to 0.175 s and from 2.85 to 2.59 s (`ADAPTIVE=1 cargo run
+/// --release -p apex-nlp --example scalable_run -- bd 10000 100000`); with
+/// `1 x 1` pivots only (before [`Multifrontal::new_paired`]) it had cost
+/// iterations there, hence the earlier limit of 1.1. Among the lap-time
+/// matrices of the 14 circuits (default homotopy, battery on and off) the
+/// Hermite-Simpson cuts cost at most 1.0025 times the whole order; the
+/// trapezoidal single-track matrices of the handling circuit and bench-a
+/// 1.10-1.16, which the limit now takes.
+const CUT_MAX_EXTRA_COST: f64 = 1.25;
 
 /// Panel block width of the partial factorisation of a front.
 const PANEL: usize = 8;
