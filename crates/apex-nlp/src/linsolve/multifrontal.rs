@@ -230,19 +230,8 @@ impl Multifrontal {
                     .par_iter()
                     .map(|perm| partition(dim, entries, perm, relax, &[]))
                     .collect::<Result<_, _>>()?;
-                Ok(candidates.into_iter().reduce(|best, p| {
-                    if p.stats.cost() < best.stats.cost() {
-                        p
-                    } else {
-                        best
-                    }
-                }))
+                Ok(candidates.into_iter().reduce(cheaper))
             };
-            // The candidate with 2 x 2 pairs, only for very sparse factors
-            // (`PAIR_FLOPS_PER_COLUMN`), is taken when it costs at most
-            // 10 % more than the choice without: its rows need no static
-            // regularisation, which saves refinement steps (see
-            // `Settings::linsolve_pivot_pairs`).
             let (unpaired, cut) = rayon::join(whole, cut);
             let mut part = unpaired?;
             if let Some(cut) =
@@ -250,6 +239,8 @@ impl Multifrontal {
             {
                 part = cut;
             }
+            // The candidate with 2 x 2 pairs, only for very sparse factors
+            // (`PAIR_FLOPS_PER_COLUMN`), up to `PAIR_MAX_EXTRA_COST`.
             if !partner.is_empty()
                 && part.stats.flops_supernodal <= PAIR_FLOPS_PER_COLUMN * dim as f64
             {
@@ -260,7 +251,7 @@ impl Multifrontal {
                 // (`partner` was checked above; should the pairs still not
                 // fit, the 1 x 1 choice stands)
                 if let Ok(paired) = partition(dim, entries, part.order(), relax, partner)
-                    && paired.stats.cost() <= 1.1 * part.stats.cost()
+                    && paired.stats.cost() <= PAIR_MAX_EXTRA_COST * part.stats.cost()
                 {
                     part = paired;
                 }
@@ -552,12 +543,21 @@ const PAIR_FLOPS_PER_COLUMN: f64 = 64.0;
 /// 0.210 to 0.175 s and from 2.85 to 2.59 s (`ADAPTIVE=1 cargo run
 /// --release -p apex-nlp --example scalable_run -- bd 10000 100000`); with
 /// `1 x 1` pivots only (before [`Multifrontal::new_paired`]) it had cost
-/// iterations there, hence the earlier limit of 1.1. Among the lap-time
-/// matrices of the 14 circuits (default homotopy, battery on and off) the
-/// Hermite-Simpson cuts cost at most 1.0025 times the whole order; the
+/// iterations there, hence the earlier limit of 1.1. Of the lap-time
+/// matrices scanned with a development build that printed each ratio (the
+/// default homotopy on the 14 circuits with Hermite-Simpson, battery on and
+/// off, and the trapezoid, battery on; bench-a at 10-1.25 m) every
+/// Hermite-Simpson cut costs at most 1.0025 times the whole order; the
 /// trapezoidal single-track matrices of the handling circuit and bench-a
-/// 1.10-1.16, which the limit now takes.
+/// 1.10-1.16 (and Mugello's with the battery off), which the limit now
+/// takes.
 const CUT_MAX_EXTRA_COST: f64 = 1.25;
+
+/// The candidate with `2 x 2` pivot pairs is taken when its predicted cost
+/// is at most this many times the `1 x 1` choice's: its paired rows need no
+/// static regularisation, which saves refinement steps (see
+/// [`crate::Settings::linsolve_pivot_pairs`]).
+const PAIR_MAX_EXTRA_COST: f64 = 1.1;
 
 /// Panel block width of the partial factorisation of a front.
 const PANEL: usize = 8;
