@@ -270,6 +270,18 @@ pub struct Settings {
     /// run in turn, the arithmetic is the same) but `1` differs in
     /// rounding, hence in iteration counts. Default `0`.
     pub linsolve_threads: usize,
+    /// While a solve called from outside the rayon pool runs, keep one
+    /// other pool thread polling for work (OpenMP's active wait policy)
+    /// instead of letting it sleep between parallel passes. A sleeping
+    /// worker takes 60-130 us on this machine to start its half of a
+    /// factorisation (a development probe timing the start of the second
+    /// half of each factorisation of the Mugello ST-DQ stage), against
+    /// 2-3 us when polling, and every factorisation, triangular solve and
+    /// model evaluation waits for it. The polling thread burns its core for
+    /// the length of the solve; solves called from a pool thread (an
+    /// ensemble's members) never poll. The iterates are the same either
+    /// way. Default `true`.
+    pub active_wait: bool,
     /// Simplicial or supernodal factorisation. Default [`FactorMode::Auto`].
     pub linsolve_mode: FactorMode,
     /// Offer the multifrontal factorisation `2 x 2` pivots that pair each
@@ -389,6 +401,7 @@ impl Default for Settings {
             reg_neg_curv_test_reg: true,
             reg_unperturbed_trial_period: 2,
             linsolve_threads: 0,
+            active_wait: true,
             linsolve_mode: FactorMode::Auto,
             linsolve_pivot_pairs: true,
             linsolve_min_refinement_steps: 0,

@@ -1,6 +1,7 @@
 //! The entry points: check the input, set up, run the original phase,
 //! assemble the [`Solution`].
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use crate::error::SolverError;
@@ -39,6 +40,12 @@ pub fn solve(nlp: &dyn Nlp, settings: &Settings) -> Result<Solution, SolverError
 /// ../shared/tracks/Mugello.kappa.csv` (six runs each, alternating,
 /// medians): ST-DQ 4.77 s from the main thread, 4.20 s on a worker; point
 /// mass 0.278 / 0.256 s.
+///
+/// Called from outside the pool, the solve owns it, and with
+/// [`Settings::active_wait`] one other worker polls for work for the whole
+/// solve instead of sleeping between the parallel passes (see there).
+/// Called from a pool thread (e.g. an ensemble's member) it does not: the
+/// other threads have solves of their own.
 pub fn solve_with_observer(
     nlp: &dyn Nlp,
     settings: &Settings,
@@ -47,7 +54,32 @@ pub fn solve_with_observer(
     if rayon::current_thread_index().is_some() {
         solve_here(nlp, settings, observer)
     } else {
-        rayon::scope(|_| solve_here(nlp, settings, observer))
+        let done = AtomicBool::new(false);
+        rayon::scope(|scope| {
+            if settings.active_wait && rayon::current_num_threads() > 1 {
+                let driver = rayon::current_thread_index();
+                let done = &done;
+                scope.spawn(move |_| poll_until(done, driver));
+            }
+            let solution = solve_here(nlp, settings, observer);
+            done.store(true, Ordering::Release);
+            solution
+        })
+    }
+}
+
+/// Runs pool jobs as soon as they appear until `done`: the helper of
+/// [`Settings::active_wait`]. On the driver thread (which runs this job
+/// itself only if no worker took it first, e.g. at the end of the scope)
+/// it returns at once.
+fn poll_until(done: &AtomicBool, driver: Option<usize>) {
+    if rayon::current_thread_index() == driver {
+        return;
+    }
+    while !done.load(Ordering::Acquire) {
+        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+            std::hint::spin_loop();
+        }
     }
 }
 

@@ -93,6 +93,12 @@ use crate::linsolve::{Backend, FactorError, FactorMode, Inertia, LdlSolver};
 use crate::setup::{NONE, RowKind, Setup};
 use crate::solution::Statistics;
 
+/// Entries of `J` and `W` from which [`Kkt::products_in_parallel`] splits
+/// the KKT products over two threads (about 0.3 ms of streaming work; on
+/// the point mass on Mugello, a KKT matrix of 109 000 entries, the split
+/// measured no gain).
+const PARALLEL_PRODUCT_ENTRIES: usize = 200_000;
+
 /// The augmented matrix `K`: its pattern, where each Hessian/Jacobian entry
 /// goes, and the factorisation.
 pub(crate) struct Kkt {
@@ -356,32 +362,29 @@ impl Kkt {
         });
     }
 
-    /// `out_c += J x` and `out_w += J^T y` in one pass over the entries
-    /// (the pass is memory-bound on large problems).
-    pub fn jac_mv_both(
-        &self,
-        jac: &[f64],
-        x: &[f64],
-        y: &[f64],
-        out_c: &mut [f64],
-        out_w: &mut [f64],
-    ) {
+    /// `out += J x`.
+    pub fn jac_mv(&self, jac: &[f64], x: &[f64], out: &mut [f64]) {
         // Consecutive entries of one row accumulate in a register: the
-        // read-modify-write of `out_c[r]` otherwise serialises the pass.
-        let (mut row, mut acc, mut yr) = (usize::MAX, 0.0, 0.0);
+        // read-modify-write of `out[r]` otherwise serialises the pass.
+        let (mut row, mut acc) = (usize::MAX, 0.0);
         self.jac.for_each(jac, |v, r, c| {
             if r != row {
                 if row != usize::MAX {
-                    out_c[row] += acc;
+                    out[row] += acc;
                 }
-                (row, acc, yr) = (r, 0.0, y[r]);
+                (row, acc) = (r, 0.0);
             }
             acc += v * x[c];
-            out_w[c] += v * yr;
         });
         if row != usize::MAX {
-            out_c[row] += acc;
+            out[row] += acc;
         }
+    }
+
+    /// Whether the KKT products are large enough to split over two threads
+    /// (below this a `rayon::join` costs more than it saves).
+    pub fn products_in_parallel(&self) -> bool {
+        self.jac.rc.len() + self.hess.rc.len() >= PARALLEL_PRODUCT_ENTRIES
     }
 
     /// `out += J^T y`.
@@ -449,15 +452,13 @@ mod tests {
         let mut wx = vec![0.0; n];
         kkt.hess_mv(&hess, &x, &mut wx);
         let (mut jx, mut jty) = (vec![0.0; m], vec![0.0; n]);
-        kkt.jac_mv_both(&jac, &x, &y, &mut jx, &mut jty);
-        let mut jty2 = vec![0.0; n];
-        kkt.jac_t_mv(&jac, &y, &mut jty2);
+        kkt.jac_mv(&jac, &x, &mut jx);
+        kkt.jac_t_mv(&jac, &y, &mut jty);
         for i in 0..n {
             let wx_ref: f64 = (0..n).map(|j| w[i][j] * x[j]).sum();
             let jty_ref: f64 = (0..m).map(|r| a[r][i] * y[r]).sum();
             assert!((wx[i] - wx_ref).abs() < 1e-14, "W x [{i}]");
             assert!((jty[i] - jty_ref).abs() < 1e-14, "J^T y [{i}]");
-            assert!((jty2[i] - jty_ref).abs() < 1e-14, "J^T y [{i}] alone");
         }
         for r in 0..m {
             let jx_ref: f64 = (0..n).map(|j| a[r][j] * x[j]).sum();

@@ -266,35 +266,50 @@ impl PdSystem {
     ) {
         let n = lay.n;
         let (dw, dc) = (self.dw, self.dc);
-        for j in 0..n {
-            out.w[j] = (hess_diag[j] + dw) * v.w[j];
-        }
-        for k in 0..lay.na {
-            out.w[n + k] = dw * v.w[n + k] + lay.aux_sign[k] * v.y[lay.aux_row[k]];
-        }
-        kkt.hess_mv(hess, &v.w[..n], &mut out.w[..n]);
-        for (k, &j) in lay.lo_idx.iter().enumerate() {
-            out.w[j] -= v.zl[k];
-        }
-        for (k, &j) in lay.up_idx.iter().enumerate() {
-            out.w[j] += v.zu[k];
-        }
-        for i in 0..lay.m {
-            out.y[i] = if lay.row_active[i] {
-                -dc * v.y[i]
-            } else {
-                -v.y[i]
-            };
-        }
-        kkt.jac_mv_both(jac, &v.w[..n], &v.y, &mut out.y, &mut out.w[..n]);
-        for k in 0..lay.na {
-            out.y[lay.aux_row[k]] += lay.aux_sign[k] * v.w[n + k];
-        }
-        for (k, &j) in lay.lo_idx.iter().enumerate() {
-            out.zl[k] = it.zl[k] * v.w[j] + self.s_lo[k] * v.zl[k];
-        }
-        for (k, &j) in lay.up_idx.iter().enumerate() {
-            out.zu[k] = -it.zu[k] * v.w[j] + self.s_up[k] * v.zu[k];
+        let Iterate { w, y, zl, zu } = out;
+        // The primal rows and the constraint rows read `v` and write
+        // disjoint outputs, each in the order of the one-pass product it
+        // replaces (bitwise the same), so they run on the two cores.
+        let mut primal_rows = || {
+            for j in 0..n {
+                w[j] = (hess_diag[j] + dw) * v.w[j];
+            }
+            for k in 0..lay.na {
+                w[n + k] = dw * v.w[n + k] + lay.aux_sign[k] * v.y[lay.aux_row[k]];
+            }
+            kkt.hess_mv(hess, &v.w[..n], &mut w[..n]);
+            for (k, &j) in lay.lo_idx.iter().enumerate() {
+                w[j] -= v.zl[k];
+            }
+            for (k, &j) in lay.up_idx.iter().enumerate() {
+                w[j] += v.zu[k];
+            }
+            kkt.jac_t_mv(jac, &v.y, &mut w[..n]);
+        };
+        let mut other_rows = || {
+            for i in 0..lay.m {
+                y[i] = if lay.row_active[i] {
+                    -dc * v.y[i]
+                } else {
+                    -v.y[i]
+                };
+            }
+            kkt.jac_mv(jac, &v.w[..n], y);
+            for k in 0..lay.na {
+                y[lay.aux_row[k]] += lay.aux_sign[k] * v.w[n + k];
+            }
+            for (k, &j) in lay.lo_idx.iter().enumerate() {
+                zl[k] = it.zl[k] * v.w[j] + self.s_lo[k] * v.zl[k];
+            }
+            for (k, &j) in lay.up_idx.iter().enumerate() {
+                zu[k] = -it.zu[k] * v.w[j] + self.s_up[k] * v.zu[k];
+            }
+        };
+        if kkt.products_in_parallel() {
+            rayon::join(primal_rows, other_rows);
+        } else {
+            primal_rows();
+            other_rows();
         }
     }
 
