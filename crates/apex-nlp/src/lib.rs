@@ -79,9 +79,12 @@
 //! elsewhere), so the parallel passes (the two halves of each
 //! factorisation and solve, see [`Settings::linsolve_threads`], and the
 //! problem's own evaluations if it parallelises them) share their work
-//! with the thread that starts them. The iterates do not depend on the
-//! number of threads in the pool (`linsolve_threads = 1`, the sequential
-//! factorisation, rounds differently).
+//! with the thread that starts them. Called from outside the pool, the
+//! solve also keeps one other worker polling for those passes instead of
+//! sleeping between them ([`Settings::active_wait`]). The iterates do not
+//! depend on the number of threads in the pool or on the polling
+//! (`linsolve_threads = 1`, the sequential factorisation, rounds
+//! differently).
 //!
 //! # Example
 //!

@@ -1,6 +1,7 @@
 //! Where the solve runs does not change it: from the main thread
 //! ([`solve`] moves onto a worker of the global rayon pool), on a pool of
-//! one thread and on a pool of two, the iterates are bit for bit the same.
+//! one thread and on a pool of two, with and without the polling helper of
+//! `Settings::active_wait`, the iterates are bit for bit the same.
 //! (The two-way split of the factorisation, whose halves run side by side
 //! or in turn, is tested against the sequential pass in
 //! `linsolve::multifrontal`.)
@@ -29,6 +30,12 @@ fn check(p: &dyn Nlp) {
         assert_eq!(other.iterations, main.iterations, "{threads} threads");
         assert_eq!(bits(&other.x), bits(&main.x), "{threads} threads");
     }
+    // From the main thread without the polling helper.
+    let mut no_polling = s.clone();
+    no_polling.active_wait = false;
+    let sleeping = solve(p, &no_polling).expect("setup");
+    assert_eq!(sleeping.iterations, main.iterations, "active_wait = false");
+    assert_eq!(bits(&sleeping.x), bits(&main.x), "active_wait = false");
 }
 
 #[test]
