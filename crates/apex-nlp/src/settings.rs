@@ -279,8 +279,11 @@ pub struct Settings {
     /// 2-3 us when polling, and every factorisation, triangular solve and
     /// model evaluation waits for it. The polling thread burns its core for
     /// the length of the solve; solves called from a pool thread (an
-    /// ensemble's members) never poll. The iterates are the same either
-    /// way. Default `true`.
+    /// ensemble's members) never poll. Programs that start several solves
+    /// at once from threads of their own may prefer it off: a poller may
+    /// run another solve's work, and its own solve then returns only when
+    /// that work is done. The iterates are the same either way. Default
+    /// `true`.
     pub active_wait: bool,
     /// Simplicial or supernodal factorisation. Default [`FactorMode::Auto`].
     pub linsolve_mode: FactorMode,

@@ -1,6 +1,7 @@
 //! The entry points: check the input, set up, run the original phase,
 //! assemble the [`Solution`].
 
+use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -57,9 +58,8 @@ pub fn solve_with_observer(
         let done = AtomicBool::new(false);
         rayon::scope(|scope| {
             if settings.active_wait && rayon::current_num_threads() > 1 {
-                let driver = rayon::current_thread_index();
                 let done = &done;
-                scope.spawn(move |_| poll_until(done, driver));
+                scope.spawn(move |_| poll_until(done));
             }
             let solution = solve_here(nlp, settings, observer);
             done.store(true, Ordering::Release);
@@ -68,12 +68,33 @@ pub fn solve_with_observer(
     }
 }
 
+thread_local! {
+    /// Whether this thread is driving a solve (is inside [`solve_here`]).
+    static DRIVING: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Marks the current thread as driving a solve until dropped.
+struct Driving(bool);
+
+impl Driving {
+    fn enter() -> Self {
+        Self(DRIVING.replace(true))
+    }
+}
+
+impl Drop for Driving {
+    fn drop(&mut self) {
+        DRIVING.set(self.0);
+    }
+}
+
 /// Runs pool jobs as soon as they appear until `done`: the helper of
-/// [`Settings::active_wait`]. On the driver thread (which runs this job
-/// itself only if no worker took it first, e.g. at the end of the scope)
-/// it returns at once.
-fn poll_until(done: &AtomicBool, driver: Option<usize>) {
-    if rayon::current_thread_index() == driver {
+/// [`Settings::active_wait`]. A thread that drives a solve (its own
+/// driver, or another solve's waiting for a pass) returns at once: it must
+/// not be held here until this solve ends. So does the driver that runs
+/// the job itself at the end of the scope (`done` is set by then).
+fn poll_until(done: &AtomicBool) {
+    if DRIVING.get() {
         return;
     }
     while !done.load(Ordering::Acquire) {
@@ -88,6 +109,7 @@ fn solve_here(
     settings: &Settings,
     observer: &mut dyn Observer,
 ) -> Result<Solution, SolverError> {
+    let _driving = Driving::enter();
     let start = Instant::now();
     settings.validate()?;
     let setup = read_problem(nlp, settings.bound_infinity)?;

@@ -47,3 +47,21 @@ fn bryson_denham_is_the_same_on_any_thread() {
 fn brachistochrone_is_the_same_on_any_thread() {
     check(&Brachistochrone::new(2_000));
 }
+
+/// Two solves started at once from threads outside the pool, each with its
+/// polling helper: both finish, with the iterates of a solve alone.
+#[test]
+fn concurrent_solves_from_outside_the_pool_finish_alike() {
+    let p = BrysonDenham::new(2_000);
+    let s = Settings::default();
+    let alone = solve(&p, &s).expect("setup");
+    let (a, b) = std::thread::scope(|scope| {
+        let a = scope.spawn(|| solve(&p, &s).expect("setup"));
+        let b = scope.spawn(|| solve(&p, &s).expect("setup"));
+        (a.join().expect("thread a"), b.join().expect("thread b"))
+    });
+    for other in [a, b] {
+        assert_eq!(other.iterations, alone.iterations);
+        assert_eq!(bits(&other.x), bits(&alone.x));
+    }
+}
