@@ -61,10 +61,20 @@ pub fn solve_with_observer(
                 let done = &done;
                 scope.spawn(move |_| poll_until(done));
             }
-            let solution = solve_here(nlp, settings, observer);
-            done.store(true, Ordering::Release);
-            solution
+            // Set when the solve returns or unwinds: the scope waits for the
+            // poller, which must not outlive a panic in a callback.
+            let _done = SetOnDrop(&done);
+            solve_here(nlp, settings, observer)
         })
+    }
+}
+
+/// Sets its flag when dropped.
+struct SetOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Release);
     }
 }
 

@@ -65,3 +65,67 @@ fn concurrent_solves_from_outside_the_pool_finish_alike() {
         assert_eq!(bits(&other.x), bits(&alone.x));
     }
 }
+
+/// A problem whose objective panics (a bug in the user's callback).
+struct PanickingObjective;
+
+impl Nlp for PanickingObjective {
+    fn dims(&self) -> apex_nlp::Dims {
+        apex_nlp::Dims {
+            n: 1,
+            m: 0,
+            nnz_jacobian: 0,
+            nnz_hessian: 1,
+        }
+    }
+    fn bounds(&self, xl: &mut [f64], xu: &mut [f64], _gl: &mut [f64], _gu: &mut [f64]) {
+        xl.fill(f64::NEG_INFINITY);
+        xu.fill(f64::INFINITY);
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        x.fill(0.0);
+    }
+    fn jacobian_structure(&self, _rows: &mut [usize], _cols: &mut [usize]) {}
+    fn hessian_structure(&self, rows: &mut [usize], cols: &mut [usize]) {
+        rows[0] = 0;
+        cols[0] = 0;
+    }
+    fn objective(&self, _x: &[f64]) -> Result<f64, apex_nlp::EvalError> {
+        panic!("a bug in the objective")
+    }
+    fn gradient(&self, x: &[f64], g: &mut [f64]) -> Result<(), apex_nlp::EvalError> {
+        g[0] = x[0];
+        Ok(())
+    }
+    fn constraints(&self, _x: &[f64], _g: &mut [f64]) -> Result<(), apex_nlp::EvalError> {
+        Ok(())
+    }
+    fn jacobian_values(&self, _x: &[f64], _v: &mut [f64]) -> Result<(), apex_nlp::EvalError> {
+        Ok(())
+    }
+    fn hessian_values(
+        &self,
+        _x: &[f64],
+        obj_factor: f64,
+        _lambda: &[f64],
+        v: &mut [f64],
+    ) -> Result<(), apex_nlp::EvalError> {
+        v[0] = obj_factor;
+        Ok(())
+    }
+}
+
+/// A panic in a callback reaches the caller (with the polling helper on,
+/// the helper must stop when the solve unwinds, not keep the scope open).
+#[test]
+fn a_panicking_callback_propagates_instead_of_hanging() {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let r = std::panic::catch_unwind(|| solve(&PanickingObjective, &Settings::default()));
+        tx.send(r.is_err()).expect("send");
+    });
+    let panicked = rx
+        .recv_timeout(std::time::Duration::from_secs(60))
+        .expect("the solve neither returned nor panicked within 60 s");
+    assert!(panicked, "the callback's panic was swallowed");
+}
