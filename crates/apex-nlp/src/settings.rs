@@ -277,13 +277,17 @@ pub struct Settings {
     /// factorisation (a development probe timing the start of the second
     /// half of each factorisation of the Mugello ST-DQ stage), against
     /// 2-3 us when polling, and every factorisation, triangular solve and
-    /// model evaluation waits for it. The polling thread burns its core for
-    /// the length of the solve; solves called from a pool thread (an
-    /// ensemble's members) never poll. Programs that start several solves
-    /// at once from threads of their own may prefer it off: a poller may
-    /// run another solve's work, and its own solve then returns only when
-    /// that work is done. The iterates are the same either way. Default
-    /// `true`.
+    /// model evaluation waits for it. The polling thread keeps its core
+    /// busy for the length of the solve, yielding it to the OS between
+    /// polls; solves called from a pool thread (an ensemble's members)
+    /// never poll. Two `apex solve` processes side by side (Mugello and
+    /// Catalunya, two alternating runs) took 10.6 / 11.4 s of wall time
+    /// with it and 10.3 / 10.2 s without (13.7 / 14.1 s when the poller
+    /// spun without yielding): turn it off when other work shares the
+    /// cores. Programs that start several solves at once from threads of
+    /// their own may prefer it off too: a poller may run another solve's
+    /// work, and its own solve then returns only when that work is done.
+    /// The iterates are the same either way. Default `true`.
     pub active_wait: bool,
     /// Simplicial or supernodal factorisation. Default [`FactorMode::Auto`].
     pub linsolve_mode: FactorMode,

@@ -109,7 +109,10 @@ fn poll_until(done: &AtomicBool) {
     }
     while !done.load(Ordering::Acquire) {
         if rayon::yield_now() != Some(rayon::Yield::Executed) {
-            std::hint::spin_loop();
+            // Give the core to any other runnable thread (e.g. another
+            // process's solve): a pure spin made two `apex solve` processes
+            // side by side 35 % slower (see `Settings::active_wait`).
+            std::thread::yield_now();
         }
     }
 }
