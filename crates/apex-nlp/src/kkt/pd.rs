@@ -267,9 +267,9 @@ impl PdSystem {
         let n = lay.n;
         let (dw, dc) = (self.dw, self.dc);
         let Iterate { w, y, zl, zu } = out;
-        // The primal rows and the constraint rows read `v` and write
-        // disjoint outputs, each in the order of the one-pass product it
-        // replaces (bitwise the same), so they run on the two cores.
+        // The primal rows and the constraint and bound rows read `v` and
+        // write disjoint outputs, each in the order of the one-pass product
+        // it replaces (bitwise the same), so they run on the two cores.
         let mut primal_rows = || {
             for j in 0..n {
                 w[j] = (hess_diag[j] + dw) * v.w[j];
@@ -286,7 +286,7 @@ impl PdSystem {
             }
             kkt.jac_t_mv(jac, &v.y, &mut w[..n]);
         };
-        let mut other_rows = || {
+        let mut constraint_and_bound_rows = || {
             for i in 0..lay.m {
                 y[i] = if lay.row_active[i] {
                     -dc * v.y[i]
@@ -306,10 +306,10 @@ impl PdSystem {
             }
         };
         if kkt.products_in_parallel() {
-            rayon::join(primal_rows, other_rows);
+            rayon::join(primal_rows, constraint_and_bound_rows);
         } else {
             primal_rows();
-            other_rows();
+            constraint_and_bound_rows();
         }
     }
 
