@@ -72,7 +72,11 @@ impl RunReport {
     }
 }
 
-/// Runs every case of a validated study.
+/// Runs every case of a validated study: in waves (a case after the case
+/// it warm-starts from), the cases of a wave in parallel on a pool of
+/// `options.threads` threads. A wave of one case runs on the calling
+/// thread when that pool is as large as rayon's global one (see the note
+/// in the body).
 pub fn run_study(
     study: &Study,
     runner: &dyn CaseRunner,
@@ -104,21 +108,27 @@ pub fn run_study(
     let start = Instant::now();
     let mut outcomes: Vec<Option<CaseOutcome>> = vec![None; n];
     let mut warm_started = vec![false; n];
+    // A wave of one case runs on this thread when the pool is as large as
+    // rayon's global one: the solver then owns the global pool and keeps a
+    // second thread polling for its parallel passes (`active_wait`), which
+    // a solve started on a pool thread never does. Same iterates.
+    let caller_has_pool = rayon::current_thread_index().is_none()
+        && rayon::current_num_threads() == pool.current_num_threads();
     for wave in waves {
-        let done: Vec<(usize, CaseOutcome, bool)> = pool.install(|| {
-            wave.par_iter()
-                .map(|&i| {
-                    let planned = &study.cases[i];
-                    let warm = warm_source(study, i)
-                        .and_then(|r| outcomes[r].as_ref())
-                        .filter(|o| !matches!(o.status, Status::Failed(_)));
-                    progress.case_started(&planned.case);
-                    let outcome = solve(runner, &planned.case, warm);
-                    progress.case_finished(&planned.case, &outcome);
-                    (i, outcome, warm.is_some())
-                })
-                .collect()
-        });
+        let run = |i: usize| {
+            let planned = &study.cases[i];
+            let warm = warm_source(study, i)
+                .and_then(|r| outcomes[r].as_ref())
+                .filter(|o| !matches!(o.status, Status::Failed(_)));
+            progress.case_started(&planned.case);
+            let outcome = solve(runner, &planned.case, warm);
+            progress.case_finished(&planned.case, &outcome);
+            (i, outcome, warm.is_some())
+        };
+        let done: Vec<(usize, CaseOutcome, bool)> = match wave[..] {
+            [i] if caller_has_pool => vec![run(i)],
+            _ => pool.install(|| wave.par_iter().map(|&i| run(i)).collect()),
+        };
         for (i, outcome, warm) in done {
             outcomes[i] = Some(outcome);
             warm_started[i] = warm;

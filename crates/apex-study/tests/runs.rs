@@ -93,6 +93,35 @@ fn lap_times_do_not_depend_on_the_thread_count() {
     }
 }
 
+/// A wave of one case (here the baseline, which every member warm-starts
+/// from) runs on the calling thread when the study's pool is as large as
+/// rayon's global one, so that the solver can poll for its parallel passes
+/// (`apex_nlp::Settings::active_wait`); the members run on the pool.
+#[test]
+fn a_lone_case_runs_on_the_calling_thread() {
+    struct Threads(Mutex<Vec<(String, Option<usize>)>>);
+    impl Progress for Threads {
+        fn case_started(&self, case: &Case) {
+            let on = rayon::current_thread_index();
+            self.0.lock().unwrap().push((case.name.clone(), on));
+        }
+    }
+    let sb = Sandbox::new("lone");
+    let study = sb.load(&sweep_manifest()).unwrap();
+    let seen = Threads(Mutex::new(Vec::new()));
+    let runner = FakeRunner::new();
+    let threads = rayon::current_num_threads();
+    let options = RunOptions {
+        threads: Some(threads),
+    };
+    run_study(&study, &runner, &options, &seen).unwrap();
+    let seen = seen.0.into_inner().unwrap();
+    assert_eq!(seen[0], ("baseline".to_string(), None));
+    if threads > 1 {
+        assert!(seen[1..].iter().all(|(_, on)| on.is_some()), "{seen:?}");
+    }
+}
+
 #[test]
 fn the_baseline_runs_first_and_members_warm_start_from_it() {
     struct Order(Mutex<Vec<String>>);
