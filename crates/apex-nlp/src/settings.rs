@@ -280,11 +280,12 @@ pub struct Settings {
     /// model evaluation waits for it. The polling thread keeps its core
     /// busy for the length of the solve, yielding it to the OS between
     /// polls; solves called from a pool thread (an ensemble's members)
-    /// never poll. Two `apex solve` processes side by side (Mugello and
-    /// Catalunya, two alternating runs) took 10.6 / 11.4 s of wall time
-    /// with it and 10.3 / 10.2 s without (13.7 / 14.1 s when the poller
-    /// spun without yielding): turn it off when other work shares the
-    /// cores. Programs that start several solves at once from threads of
+    /// never poll. Two `apex solve` processes side by side (`apex solve
+    /// --track ../shared/tracks/Mugello.kappa.csv & apex solve --track
+    /// ../shared/tracks/Catalunya.csv; wait`, two runs) took 10.6 / 11.4 s
+    /// of wall time with it and 10.3 / 10.2 s without (13.7 / 14.1 s when
+    /// the poller spun without yielding): turn it off when other work
+    /// shares the cores. Programs that start several solves at once from threads of
     /// their own may prefer it off too: a poller may run another solve's
     /// work, and its own solve then returns only when that work is done.
     /// The iterates are the same either way. Default `true`.
