@@ -133,21 +133,22 @@ fn solve_here(
     };
     let mut la = Statistics::default();
     // The Jacobian at the starting point chooses the 2 x 2 pivot pairs (a
-    // failed or non-finite evaluation: no pairs; the solve reports it later).
-    let jac0 = settings
-        .linsolve_pivot_pairs
-        .then(|| {
-            let mut jac = vec![0.0; setup.jac_rows.len()];
-            let ok = nlp.jacobian_values(&setup.x0, &mut jac).is_ok()
-                && jac.iter().all(|v| v.is_finite());
-            ok.then_some(jac)
-        })
-        .flatten();
+    // failed or non-finite evaluation: no pairs; the solve reports it
+    // later), evaluated only if the factorisation tries pairs.
+    let mut jac0 = || {
+        if !settings.linsolve_pivot_pairs {
+            return None;
+        }
+        let mut jac = vec![0.0; setup.jac_rows.len()];
+        let ok =
+            nlp.jacobian_values(&setup.x0, &mut jac).is_ok() && jac.iter().all(|v| v.is_finite());
+        ok.then_some(jac)
+    };
     let kkt = Kkt::new(
         &setup,
         settings.linsolve_mode,
         settings.linsolve_threads,
-        jac0.as_deref(),
+        &mut jac0,
         &mut la,
     )?;
     let mut fan = Fanout {

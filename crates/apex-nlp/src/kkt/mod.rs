@@ -230,14 +230,15 @@ impl Kkt {
     /// Builds the pattern of `K` and runs the symbolic analysis (once per solve).
     ///
     /// With `jac0` (the Jacobian values at the starting point, structure
-    /// order) the multifrontal backend is offered `2 x 2` pivot pairs
-    /// ([`choose_pairs`]) and takes them when they cost at most 10 % more
-    /// predicted work.
+    /// order; `None`: no pairs) the multifrontal backend is offered `2 x 2`
+    /// pivot pairs ([`choose_pairs`]) and takes them when they cost at most
+    /// 10 % more predicted work. It calls `jac0` only if it tries pairs
+    /// (very sparse factors), so the other solves skip that evaluation.
     pub fn new(
         setup: &Setup,
         mode: FactorMode,
         threads: usize,
-        jac0: Option<&[f64]>,
+        jac0: &mut dyn FnMut() -> Option<Vec<f64>>,
         stats: &mut Statistics,
     ) -> Result<Self, SolverError> {
         let n = setup.free.len();
@@ -265,8 +266,17 @@ impl Kkt {
             }
         }
         let t = Instant::now();
-        let partner = jac0.map(|j| choose_pairs(setup, n, j)).unwrap_or_default();
-        let (ldl, slot) = Backend::new(dim, &entries, mode, threads, &partner)
+        let mut partner = Vec::new();
+        // the symbolic timer leaves out the evaluation of `jac0`
+        let mut evaluating = std::time::Duration::ZERO;
+        let mut pairs = || {
+            let te = Instant::now();
+            let jac = jac0();
+            evaluating = te.elapsed();
+            partner = jac.map(|j| choose_pairs(setup, n, &j)).unwrap_or_default();
+            partner.clone()
+        };
+        let (ldl, slot) = Backend::new(dim, &entries, mode, threads, &mut pairs)
             .map_err(|e| SolverError::LinearSolver(e.to_string()))?;
         let paired_rows = if ldl.is_paired() {
             partner[n..].iter().map(|&q| q != NONE).collect()
@@ -274,7 +284,9 @@ impl Kkt {
             Vec::new()
         };
         let nnz = ldl.nnz();
-        stats.symbolic.record(t.elapsed());
+        stats
+            .symbolic
+            .record(t.elapsed().saturating_sub(evaluating));
         Ok(Self {
             n,
             m,
@@ -423,7 +435,7 @@ mod tests {
     fn products_match_dense_reference_with_dropped_entries() {
         let s = setup();
         let mut stats = Statistics::default();
-        let kkt = Kkt::new(&s, FactorMode::Auto, 1, None, &mut stats).expect("kkt");
+        let kkt = Kkt::new(&s, FactorMode::Auto, 1, &mut || None, &mut stats).expect("kkt");
         assert!(kkt.jac.runs.len() > 1 && kkt.hess.runs.len() > 1);
         let hess: Vec<f64> = (0..s.hess_rows.len()).map(|k| 0.5 + k as f64).collect();
         let jac: Vec<f64> = (0..s.jac_rows.len())

@@ -36,17 +36,18 @@ impl Backend {
     /// `threads` is passed to faer (1 = sequential, 0 = all rayon threads);
     /// the multifrontal backend factorises two independent subtrees side by
     /// side when `threads != 1` ([`Multifrontal::new_with`]). `partner`
-    /// offers `2 x 2` pivot pairs to the multifrontal backend
-    /// ([`Multifrontal::new_paired`]; empty: none); faer ignores it.
+    /// offers `2 x 2` pivot pairs to the multifrontal backend, which calls
+    /// it only if it tries them ([`Multifrontal::new_paired_lazily`];
+    /// empty: none); faer never calls it.
     pub fn new(
         dim: usize,
         entries: &[(usize, usize)],
         mode: FactorMode,
         threads: usize,
-        partner: &[usize],
+        partner: &mut dyn FnMut() -> Vec<usize>,
     ) -> Result<(Self, Vec<usize>), BackendError> {
         match mode {
-            FactorMode::Auto | FactorMode::Multifrontal => Multifrontal::new_paired(
+            FactorMode::Auto | FactorMode::Multifrontal => Multifrontal::new_paired_lazily(
                 dim,
                 entries,
                 OrderingKind::Cheapest,
@@ -177,7 +178,7 @@ mod tests {
             (FactorMode::Simplicial, "faer"),
             (FactorMode::Supernodal, "faer"),
         ] {
-            let (mut b, slot) = Backend::new(2, &e, mode, 1, &[]).expect("symbolic");
+            let (mut b, slot) = Backend::new(2, &e, mode, 1, &mut Vec::new).expect("symbolic");
             assert_eq!(b.name(), name, "{mode:?}");
             let v = b.values_mut();
             v.fill(0.0);

@@ -195,6 +195,24 @@ impl Multifrontal {
         partner: &[usize],
     ) -> Result<(Self, Vec<usize>), SymbolicError> {
         check_pairs(dim, entries, partner)?;
+        let mut given = || partner.to_vec();
+        Self::new_paired_lazily(dim, entries, ordering, relax, parallel, &mut given)
+    }
+
+    /// As [`Multifrontal::new_paired`], with the pairs from `partner`,
+    /// called only if they are tried: with [`OrderingKind::Cheapest`] only
+    /// for very sparse factors (`PAIR_FLOPS_PER_COLUMN`), so that a caller
+    /// whose pairs cost work to choose (the solver reads them off the
+    /// Jacobian at the starting point) pays it only then. An empty
+    /// `partner()`: no pairs.
+    pub fn new_paired_lazily(
+        dim: usize,
+        entries: &[(usize, usize)],
+        ordering: OrderingKind,
+        relax: Relaxation,
+        parallel: bool,
+        partner: &mut dyn FnMut() -> Vec<usize>,
+    ) -> Result<(Self, Vec<usize>), SymbolicError> {
         if ordering == OrderingKind::Cheapest {
             // Only the partitions (near-linear) are compared: the patterns
             // of a poor candidate cost O(nnz(L)), quadratic e.g. for the
@@ -241,16 +259,20 @@ impl Multifrontal {
             }
             // The candidate with 2 x 2 pairs, only for very sparse factors
             // (`PAIR_FLOPS_PER_COLUMN`), up to `PAIR_MAX_EXTRA_COST`.
-            if !partner.is_empty()
-                && part.stats.flops_supernodal <= PAIR_FLOPS_PER_COLUMN * dim as f64
-            {
+            let partner = if part.stats.flops_supernodal <= PAIR_FLOPS_PER_COLUMN * dim as f64 {
+                partner()
+            } else {
+                Vec::new()
+            };
+            if !partner.is_empty() {
+                check_pairs(dim, entries, &partner)?;
                 // The chosen order with each pair moved to its later index:
                 // one more partition, no other ordering (on Bryson-Denham
                 // the same fill, where AMD of the graph with each pair one
                 // vertex fills twice the flops).
-                // (`partner` was checked above; should the pairs still not
-                // fit, the 1 x 1 choice stands)
-                if let Ok(paired) = partition(dim, entries, part.order(), relax, partner)
+                // (should the checked pairs still not fit, the 1 x 1
+                // choice stands)
+                if let Ok(paired) = partition(dim, entries, part.order(), relax, &partner)
                     && paired.stats.cost() <= PAIR_MAX_EXTRA_COST * part.stats.cost()
                 {
                     part = paired;
@@ -259,8 +281,10 @@ impl Multifrontal {
             let (sym, slot) = finish(part, entries)?;
             return Ok(Self::from_symbolic(sym, slot, entries, parallel));
         }
+        let partner = partner();
+        check_pairs(dim, entries, &partner)?;
         let perm = order(dim, entries, ordering);
-        let (sym, slot) = finish(partition(dim, entries, &perm, relax, partner)?, entries)?;
+        let (sym, slot) = finish(partition(dim, entries, &perm, relax, &partner)?, entries)?;
         Ok(Self::from_symbolic(sym, slot, entries, parallel))
     }
 
@@ -1469,6 +1493,40 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// The cheapest-order analysis asks for pairs only when it tries them:
+    /// not for the lap-sized ring (hundreds of multiply-adds per column),
+    /// once for a chain of one variable and one defect per node.
+    #[test]
+    fn pairs_are_asked_for_only_when_tried() {
+        let sparse = RingKkt {
+            nodes: 400,
+            nv: 1,
+            nd: 1,
+            np: 0,
+            bw: 0,
+            ..Default::default()
+        };
+        for (ring, tried) in [(RingKkt::default(), false), (sparse, true)] {
+            let m = ring.build();
+            let mut calls = 0;
+            let mut partner = || {
+                calls += 1;
+                ring_pairs(&ring)
+            };
+            let (mf, _) = Multifrontal::new_paired_lazily(
+                m.dim,
+                &m.entries,
+                OrderingKind::Cheapest,
+                Relaxation::default(),
+                true,
+                &mut partner,
+            )
+            .expect("symbolic");
+            assert_eq!(calls, usize::from(tried), "{ring:?}");
+            assert!(tried || !mf.is_paired(), "{ring:?}");
         }
     }
 
