@@ -156,3 +156,25 @@ fn the_stand_in_runs_a_manifest_end_to_end() {
     assert!(summary.contains("\"status\": \"failed\""), "{summary}");
     assert!(summary.contains("infeasible"), "{summary}");
 }
+
+#[test]
+fn an_out_that_cannot_be_a_directory_is_rejected_before_the_run() {
+    let s = Scratch::new("out");
+    let dir = s.manifest(MANIFEST);
+    std::fs::write(dir.join("a-file"), "").unwrap();
+    for (out, says) in [
+        ("a-file", "a-file: exists and is not a directory"),
+        ("a-file/sub", "a-file is not a directory"),
+    ] {
+        let o = apex(&["run", "m.toml", "--fake", "--out", out], dir);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.starts_with("error: writing results to"), "{e}");
+        assert!(e.contains(says), "{e}");
+        assert!(
+            o.stdout.is_empty(),
+            "no summary: {}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+    }
+}

@@ -20,23 +20,26 @@ pub enum ModelError {
     /// A car description could not be parsed (unknown or missing field,
     /// unknown `type`, wrong value type); the message names the field and
     /// the line.
-    #[error("car description{}: {source}", origin.as_ref().map(|p| format!(" {p}")).unwrap_or_default())]
+    /// (The TOML error is part of the message, not a `source()`, so that
+    /// `anyhow`'s `{:#}` does not print it twice; likewise the OS error of
+    /// [`ModelError::Io`].)
+    #[error("car description{}: {error}", origin.as_ref().map(|p| format!(" {p}")).unwrap_or_default())]
     Parse {
         /// The file, when read from one.
         origin: Option<String>,
         /// The TOML error (with line and column).
-        source: toml::de::Error,
+        error: toml::de::Error,
     },
     /// A car could not be written as TOML.
     #[error("writing the car as TOML: {0}")]
     Serialize(#[from] toml::ser::Error),
     /// A car file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: String,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// An unknown model name (e.g. in [`crate::ModelChoice::parse`]).
     #[error("unknown model {name:?}; valid names: {valid}")]

@@ -183,16 +183,15 @@ impl Car {
     /// Reads a car file and validates it.
     pub fn load(path: impl AsRef<std::path::Path>) -> Result<Self, ModelError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| ModelError::Io {
             path: path.display().to_string(),
-            source,
+            error,
         })?;
         Self::parse(&text, Some(path.display().to_string()))
     }
 
     fn parse(text: &str, origin: Option<String>) -> Result<Self, ModelError> {
-        let car: Car =
-            toml::from_str(text).map_err(|source| ModelError::Parse { origin, source })?;
+        let car: Car = toml::from_str(text).map_err(|error| ModelError::Parse { origin, error })?;
         car.validate()?;
         Ok(car)
     }
@@ -205,9 +204,9 @@ impl Car {
     /// Writes the car file.
     pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<(), ModelError> {
         let path = path.as_ref();
-        std::fs::write(path, self.to_toml_string()?).map_err(|source| ModelError::Io {
+        std::fs::write(path, self.to_toml_string()?).map_err(|error| ModelError::Io {
             path: path.display().to_string(),
-            source,
+            error,
         })
     }
 }

@@ -11,15 +11,16 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum StudyError {
     /// A file could not be read, written or renamed.
-    #[error("{action} {}: {source}", path.display())]
+    /// (The OS error is part of the message, not a `source()`, so that
+    /// `anyhow`'s `{:#}` does not print it twice.)
+    #[error("{action} {}: {error}", path.display())]
     Io {
         /// What was being done (`reading`, `writing`, `renaming` ...).
         action: &'static str,
         /// The file or directory.
         path: PathBuf,
         /// The operating system's error.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A manifest is malformed or asks for something impossible. The
     /// message names the file, the position when known (1-based line and
@@ -86,7 +87,7 @@ impl StudyError {
         StudyError::Io {
             action,
             path: path.into(),
-            source,
+            error: source,
         }
     }
 }

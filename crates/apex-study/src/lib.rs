@@ -126,7 +126,7 @@ pub use ensemble::EnsembleKind;
 pub use error::StudyError;
 pub use execute::{NoProgress, Progress, RunOptions, RunReport, run_study};
 pub use fake::{FakeFault, FakeRunner};
-pub use output::write_results;
+pub use output::{check_results_dir, write_results};
 pub use runner::ApexRunner;
 pub use sink::{IterationSink, NullSink, SinkFactory};
 pub use study::{Ensemble, PlannedCase, Role, Study};

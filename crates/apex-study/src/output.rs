@@ -32,8 +32,9 @@ use crate::summary::{Summary, trajectory_path};
 /// and a rename, so that `path` holds either its old or its new contents.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
     let tmp = sibling(path, "tmp");
+    // errors name `path`, not the temporary file the user never asked for
     let result = fs::write(&tmp, bytes)
-        .map_err(|e| StudyError::io("writing", &tmp, e))
+        .map_err(|e| StudyError::io("writing", path, e))
         .and_then(|()| {
             fs::rename(&tmp, path).map_err(|e| StudyError::io("renaming into", path, e))
         });
@@ -82,9 +83,17 @@ impl Drop for TempDir {
     }
 }
 
-/// Writes the results of a run to `out` (all or nothing, module docs) and
-/// returns the summary written.
-pub fn write_results(study: &Study, report: &RunReport, out: &Path) -> Result<Summary, StudyError> {
+/// Checks that the results of a run can go to `out` (a directory that
+/// exists or can be created): called before a run, so that a bad `--out`
+/// fails at once instead of after the solves.
+pub fn check_results_dir(out: &Path) -> Result<(), StudyError> {
+    results_dir(out).map(|_| ())
+}
+
+/// `out` made absolute, and its last component; an error unless `out` is a
+/// directory or can be created as one (its nearest existing ancestor is a
+/// directory).
+fn results_dir(out: &Path) -> Result<(PathBuf, String), StudyError> {
     let out = if out.is_absolute() {
         out.to_path_buf()
     } else {
@@ -99,16 +108,25 @@ pub fn write_results(study: &Study, report: &RunReport, out: &Path) -> Result<Su
             std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a directory name"),
         ));
     };
-    if out.exists() && !out.is_dir() {
+    if let Some(file) = out.ancestors().find(|a| a.exists()).filter(|a| !a.is_dir()) {
+        let what = if file == out {
+            "exists and is not a directory".to_string()
+        } else {
+            format!("{} is not a directory", file.display())
+        };
         return Err(StudyError::io(
             "writing results to",
             &out,
-            std::io::Error::new(
-                std::io::ErrorKind::AlreadyExists,
-                "exists and is not a directory",
-            ),
+            std::io::Error::new(std::io::ErrorKind::AlreadyExists, what),
         ));
     }
+    Ok((out, dir_name))
+}
+
+/// Writes the results of a run to `out` (all or nothing, module docs) and
+/// returns the summary written.
+pub fn write_results(study: &Study, report: &RunReport, out: &Path) -> Result<Summary, StudyError> {
+    let (out, dir_name) = results_dir(out)?;
     let parent = out.parent().unwrap_or(Path::new("/")).to_path_buf();
     fs::create_dir_all(&parent).map_err(|e| StudyError::io("creating", &parent, e))?;
     recover_stale(&parent, &dir_name, &out);

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use anyhow::Context;
 use apex_study::{
     ApexRunner, Case, CaseOutcome, CaseRunner, FakeRunner, Progress, RunOptions, SinkFactory,
-    Study, Summary, run_study, write_results,
+    Study, Summary, check_results_dir, run_study, write_results,
 };
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -52,6 +52,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("results").join(&study.name));
+    check_results_dir(&out)?;
 
     let bar = Bar::new(args.quiet);
     let options = RunOptions {

@@ -27,7 +27,7 @@ pub struct SolveArgs {
     #[arg(long, value_enum, default_value_t = OnOff::On)]
     battery: OnOff,
     /// Mesh step [m].
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
     ds: f64,
     /// Collocation scheme (default: apex-ocp's default scheme).
     #[arg(long, default_value = apex_ocp::Scheme::default().name(),
@@ -125,7 +125,37 @@ fn summary_json(case: &Case, o: &CaseOutcome) -> serde_json::Value {
 }
 
 /// Runs `apex solve`.
+/// Rejects output paths that could not be written, before the solve rather
+/// than after it.
+fn check_outputs(args: &SolveArgs) -> anyhow::Result<()> {
+    if let Some(dir) = &args.out {
+        let existing = dir.ancestors().find(|a| a.exists());
+        if let Some(a) = existing.filter(|a| !a.is_dir()) {
+            anyhow::bail!(
+                "--out {}: {} exists and is not a directory",
+                dir.display(),
+                a.display()
+            );
+        }
+    }
+    if let Some(file) = &args.json {
+        if file.is_dir() {
+            anyhow::bail!("--json {}: is a directory", file.display());
+        }
+        let parent = file.parent().filter(|p| !p.as_os_str().is_empty());
+        if let Some(p) = parent.filter(|p| !p.is_dir()) {
+            anyhow::bail!(
+                "--json {}: the directory {} does not exist",
+                file.display(),
+                p.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
+    check_outputs(&args)?;
     let case = build_case(&args)?;
     let runner = ApexRunner::new();
     runner.validate(&case).map_err(anyhow::Error::from)?;

@@ -1,11 +1,11 @@
 //! `apex track info|export`: inspect a track file, or convert it into the
 //! exact curvature-profile format (spec section 1, format 2).
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use apex_track::{Track, TrackSummary};
 use clap::Subcommand;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Most rows `export` writes (10 million rows are ~0.5 GB of text).
@@ -55,7 +55,7 @@ pub fn run(cmd: TrackCommand) -> anyhow::Result<ExitCode> {
                 );
             }
             let text = apex_track::write_profile(&track, ds, &path.display().to_string());
-            write_atomically(&out, &text)?;
+            apex_study::output::write_atomic(&out, text.as_bytes())?;
             let rows = text.lines().filter(|l| !l.starts_with('#')).count() - 1;
             eprintln!(
                 "wrote {}: {rows} rows, L = {} m",
@@ -65,29 +65,6 @@ pub fn run(cmd: TrackCommand) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
-}
-
-/// Writes `text` to a temporary file beside `out`, then renames it, so that
-/// readers never see a half-written file.
-fn write_atomically(out: &Path, text: &str) -> anyhow::Result<()> {
-    let name = out
-        .file_name()
-        .with_context(|| format!("--out {}: not a file name", out.display()))?;
-    let tmp = out.with_file_name(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = std::fs::write(&tmp, text)
-        .with_context(|| format!("writing {}", tmp.display()))
-        .and_then(|()| {
-            std::fs::rename(&tmp, out)
-                .with_context(|| format!("renaming {} to {}", tmp.display(), out.display()))
-        });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 /// The report of `apex track info`.

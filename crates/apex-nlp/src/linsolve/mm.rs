@@ -36,12 +36,14 @@ pub struct SymmetricTriplets {
 #[derive(Debug, thiserror::Error)]
 pub enum MatrixMarketError {
     /// The file could not be opened or read.
-    #[error("{path}: {source}")]
+    /// (The OS error is part of the message, not a `source()`, so that
+    /// `anyhow`'s `{:#}` does not print it twice.)
+    #[error("{path}: {error}")]
     Io {
         /// File name.
         path: String,
         /// Cause.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A line does not follow the format.
     #[error("{path}:{line}: {msg}")]
@@ -88,9 +90,9 @@ pub fn write_matrix_market(
 /// triangle triplets (`row <= col`).
 pub fn read_matrix_market(path: &Path) -> Result<SymmetricTriplets, MatrixMarketError> {
     let name = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|source| MatrixMarketError::Io {
+    let file = std::fs::File::open(path).map_err(|error| MatrixMarketError::Io {
         path: name.clone(),
-        source,
+        error,
     })?;
     let err = |line: usize, msg: String| MatrixMarketError::Parse {
         path: name.clone(),
@@ -101,9 +103,9 @@ pub fn read_matrix_market(path: &Path) -> Result<SymmetricTriplets, MatrixMarket
     let mut size: Option<(usize, usize)> = None;
     for (k, line) in BufReader::new(file).lines().enumerate() {
         let lno = k + 1;
-        let line = line.map_err(|source| MatrixMarketError::Io {
+        let line = line.map_err(|error| MatrixMarketError::Io {
             path: name.clone(),
-            source,
+            error,
         })?;
         let t = line.trim();
         if k == 0 {

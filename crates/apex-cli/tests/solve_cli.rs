@@ -1,0 +1,143 @@
+//! `apex solve`: a converged solve writes its JSON summary and trajectory;
+//! one that does not converge exits with 1 and claims no lap time; bad
+//! options exit with 2 before any solving (nothing printed on stdout).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The point mass on the shipped handling circuit at 10 m: a solve of
+/// about 0.1 s.
+const QUICK: [&str; 7] = [
+    "solve",
+    "--track",
+    "tracks/handling.toml",
+    "--model",
+    "pm",
+    "--ds",
+    "10",
+];
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn apex(extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_apex"))
+        .args(QUICK)
+        .args(extra)
+        .current_dir(workspace())
+        .output()
+        .expect("the apex binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("apex-cli-solve-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_converged_solve_writes_its_summary_and_trajectory() {
+    let dir = scratch("ok");
+    let json = dir.join("solve.json");
+    let out = dir.join("out");
+    let o = apex(&[
+        "--json",
+        json.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    assert!(stdout.contains("lap time "), "{stdout}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["status"], "converged");
+    let lap = v["lap_time_s"].as_f64().unwrap();
+    assert!((80.0..110.0).contains(&lap), "{lap}");
+    for key in [
+        "objective",
+        "iterations",
+        "solve_time_s",
+        "n_nodes",
+        "n_variables",
+        "n_constraints",
+        "max_violation",
+    ] {
+        assert!(v[key].is_number(), "{key}: {}", v[key]);
+    }
+    let stages = v["stages"].as_array().unwrap();
+    assert_eq!(stages.len(), 2, "qss, pm");
+    for s in stages {
+        for key in ["name", "status", "iterations", "time_s", "lap_time_s"] {
+            assert!(!s[key].is_null(), "{key}");
+        }
+    }
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let rows = csv.lines().filter(|l| !l.starts_with('#')).count();
+    assert_eq!(
+        rows as u64,
+        1 + v["n_nodes"].as_u64().unwrap(),
+        "header + nodes"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_solve_that_stops_early_claims_no_lap_time() {
+    let dir = scratch("early");
+    let solver = dir.join("solver.toml");
+    std::fs::write(&solver, "max_iter = 3\n").unwrap();
+    let o = apex(&["--solver", solver.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert!(
+        !text(&o.stdout).contains("lap time "),
+        "{}",
+        text(&o.stdout)
+    );
+    assert!(
+        text(&o.stderr).contains("no lap time: the solve did not converge"),
+        "{}",
+        text(&o.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn unwritable_outputs_are_rejected_before_solving() {
+    let dir = scratch("outputs");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "").unwrap();
+    let missing = dir.join("no-such-dir").join("solve.json");
+    let cases: [(&str, &Path, &str); 4] = [
+        ("--out", &file, "exists and is not a directory"),
+        ("--out", &file.join("sub"), "is not a directory"),
+        ("--json", &missing, "does not exist"),
+        ("--json", &dir, "is a directory"),
+    ];
+    for (flag, path, says) in cases {
+        let o = apex(&[flag, path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {}", path.display());
+        let e = text(&o.stderr);
+        assert!(e.contains(flag) && e.contains(says), "{e}");
+        assert!(o.stdout.is_empty(), "nothing solved: {}", text(&o.stdout));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_negative_mesh_step_is_named() {
+    let o = Command::new(env!("CARGO_BIN_EXE_apex"))
+        .args(["solve", "--track", "tracks/handling.toml", "--ds", "-1"])
+        .current_dir(workspace())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = text(&o.stderr);
+    assert!(e.contains("mesh.ds_m") && e.contains("got -1"), "{e}");
+}
