@@ -669,7 +669,8 @@ impl LapProblem {
     }
 
     /// The scaled variable that holds model component `c` of point `p`, if
-    /// that component is a single variable (always so for the schemes here).
+    /// that component is a single variable (`None` for the midpoint controls
+    /// of Hermite-Simpson with linear controls, the mean of two nodes').
     pub fn point_variable(&self, p: usize, c: usize) -> Option<usize> {
         match self.zterms(p, c) {
             [(v, _)] => Some(*v),

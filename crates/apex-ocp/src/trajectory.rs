@@ -24,6 +24,13 @@ pub struct Trajectory {
     pub columns: Vec<Vec<f64>>,
     /// Names of the model's controls (a subset of `names`).
     pub controls: Vec<String>,
+    /// Every control at each of the scheme's control samples, in order
+    /// along the lap: one entry per NLP variable that holds the control
+    /// (the nodes, and for Hermite-Simpson the interval midpoints between
+    /// them; for controls constant per interval, the intervals), so that a
+    /// scheme's freedom between the nodes is seen too. Empty: the node
+    /// columns stand in.
+    pub control_samples: Vec<Vec<f64>>,
 }
 
 impl Trajectory {
@@ -53,6 +60,7 @@ impl Trajectory {
             cost[p] = y[ny - 1];
         }
 
+        let control_samples = control_samples(problem, x);
         let n = mesh.intervals();
         let mut names: Vec<String> = [
             "s_m",
@@ -117,6 +125,7 @@ impl Trajectory {
             names,
             columns,
             controls: d_controls.iter().map(|v| v.name.to_string()).collect(),
+            control_samples,
         }
     }
 
@@ -138,20 +147,31 @@ impl Trajectory {
         self.len() == 0
     }
 
-    /// Node-to-node zig-zag of every control, between 0 (none) and 1 (the
-    /// control alternates node by node between its extremes).
+    /// Sample-to-sample zig-zag of every control, between 0 (none) and 1
+    /// (the control alternates between its extremes from one sample to the
+    /// next), over the scheme's control samples
+    /// ([`Trajectory::control_samples`]: for Hermite-Simpson nodes and
+    /// midpoints in turn, so a midpoint control that swings against its
+    /// nodes counts).
     ///
     /// With `a_k = (u_{k-1} - 2 u_k + u_{k+1}) / 4` (periodic), zig-zag at
-    /// node `k` is `min |a_j|` over `j = k-1 .. k+2` when those four `a_j`
+    /// sample `k` is `min |a_j|` over `j = k-1 .. k+2` when those four `a_j`
     /// alternate in sign, else 0; the measure is its RMS over the lap divided
     /// by half the control's range. Sustained odd/even alternation (spec
     /// section 7, numerical notes) counts in full, while the genuine
     /// features of a bang-bang optimum do not: a step of the control makes
-    /// two alternating `a_j`, an isolated one-interval impulse three.
+    /// two alternating `a_j`, an isolated one-sample impulse three.
     pub fn control_zigzag(&self) -> Vec<(String, f64)> {
         self.controls
             .iter()
-            .filter_map(|name| self.column(name).map(|c| (name.clone(), zigzag(c))))
+            .enumerate()
+            .filter_map(|(c, name)| {
+                let samples = match self.control_samples.get(c) {
+                    Some(v) if !v.is_empty() => Some(v.as_slice()),
+                    _ => self.column(name),
+                };
+                samples.map(|u| (name.clone(), zigzag(u)))
+            })
             .collect()
     }
 
@@ -170,6 +190,35 @@ impl Trajectory {
         }
         Ok(())
     }
+}
+
+/// The controls at the scheme's control samples, in order along the lap
+/// (see [`Trajectory::control_samples`]): for each control, every NLP
+/// variable that holds it at some evaluation point, once, in the order the
+/// intervals' quadratures meet them (interval by interval, from its first
+/// node on). Points whose control is a combination of variables (the
+/// midpoints of Hermite-Simpson with linear controls) add no sample.
+fn control_samples(problem: &LapProblem, x: &[f64]) -> Vec<Vec<f64>> {
+    let model = problem.model();
+    let nx = model.states().len();
+    let nz = nx + model.controls().len();
+    let mut seen = vec![false; x.len()];
+    let mut samples = vec![Vec::new(); nz - nx];
+    let mut z = vec![0.0; nz];
+    for k in 0..problem.mesh().intervals() {
+        for &(p, _) in problem.interval_quadrature(k) {
+            problem.point_z(x, p, &mut z);
+            for (c, u) in (nx..nz).zip(&mut samples) {
+                if let Some(v) = problem.point_variable(p, c)
+                    && !seen[v]
+                {
+                    seen[v] = true;
+                    u.push(z[c]);
+                }
+            }
+        }
+    }
+    samples
 }
 
 /// See [`Trajectory::control_zigzag`].

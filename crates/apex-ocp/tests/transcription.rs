@@ -80,3 +80,34 @@ fn initial_time_and_bounds() {
     let f = p.objective(&x).unwrap();
     assert!(f > 400.0 / 40.0 && f < 400.0 / 20.0, "objective {f}");
 }
+
+/// The control samples the zig-zag measure runs over: one per NLP variable
+/// that holds a control, along the lap; for Hermite-Simpson the nodes and
+/// the midpoints in turn, for the others (midpoint controls that are means,
+/// controls constant per interval) one per node or interval.
+#[test]
+fn control_samples_follow_the_scheme() {
+    let n = 12;
+    for (scheme, per_node) in [
+        (Scheme::Trapezoidal, 1),
+        (Scheme::HermiteSimpson, 2),
+        (Scheme::HermiteSimpsonLinear, 1),
+        (Scheme::ConstantControls, 1),
+    ] {
+        let p = problem(scheme, n);
+        let mut x = vec![0.0; p.dims().n];
+        p.initial_point(&mut x);
+        let tr = apex_ocp::Trajectory::from_solution(&p, &x);
+        assert_eq!(tr.control_samples.len(), 2, "{scheme}: F_x and a_y");
+        for (c, name) in tr.controls.iter().enumerate() {
+            let samples = &tr.control_samples[c];
+            assert_eq!(samples.len(), per_node * n, "{scheme} {name}");
+            let nodes = tr.column(name).unwrap();
+            let at_nodes: Vec<f64> = samples.iter().step_by(per_node).copied().collect();
+            assert_eq!(
+                at_nodes, nodes,
+                "{scheme} {name}: every sample at a node first"
+            );
+        }
+    }
+}

@@ -495,6 +495,7 @@ impl FakeRunner {
             names: cols.iter().map(|(n, _)| n.to_string()).collect(),
             columns: cols.into_iter().map(|(_, c)| c).collect(),
             controls,
+            control_samples: Vec::new(),
         };
         (traj, scale)
     }

@@ -158,6 +158,7 @@ mod tests {
             names: cols.iter().map(|(n, _)| n.to_string()).collect(),
             columns: cols.iter().map(|(_, v)| v.to_vec()).collect(),
             controls: Vec::new(),
+            control_samples: Vec::new(),
         }
     }
 

@@ -181,6 +181,7 @@ impl CaseRunner for Sparse {
             names,
             columns,
             controls: Vec::new(),
+            control_samples: Vec::new(),
             ..t.clone()
         }));
         o

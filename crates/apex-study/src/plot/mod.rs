@@ -615,6 +615,7 @@ mod tests {
             names: names.iter().map(|s| s.to_string()).collect(),
             columns,
             controls: Vec::new(),
+            control_samples: Vec::new(),
         }
     }
 
