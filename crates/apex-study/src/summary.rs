@@ -80,7 +80,7 @@ pub struct ZigZag {
     /// Control name.
     pub control: String,
     /// As [`apex_ocp::Trajectory::control_zigzag`] defines it (about 0 for a
-    /// smooth control, 1 for one alternating node by node).
+    /// smooth control, 1 for one alternating sample by sample).
     pub value: f64,
 }
 
