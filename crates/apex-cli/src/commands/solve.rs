@@ -124,7 +124,6 @@ fn summary_json(case: &Case, o: &CaseOutcome) -> serde_json::Value {
     })
 }
 
-/// Runs `apex solve`.
 /// Rejects output paths that could not be written, before the solve rather
 /// than after it.
 fn check_outputs(args: &SolveArgs) -> anyhow::Result<()> {
@@ -154,6 +153,7 @@ fn check_outputs(args: &SolveArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Runs `apex solve`.
 pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     check_outputs(&args)?;
     let case = build_case(&args)?;
