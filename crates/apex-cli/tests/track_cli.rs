@@ -146,3 +146,26 @@ fn bad_input_exits_with_2_and_names_file_and_line() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.matches("No such file").count(), 1, "{err}");
 }
+
+#[test]
+fn an_export_into_a_missing_directory_names_the_file_asked_for() {
+    let target = scratch("no-such-dir").join("out.kappa.csv");
+    let out = apex()
+        .args(["track", "export"])
+        .arg(shipped("handling.toml"))
+        .args(["--ds", "5", "--out"])
+        .arg(&target)
+        .output()
+        .expect("run apex");
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.starts_with(&format!("error: writing {}: ", target.display())),
+        "{e}"
+    );
+    assert!(
+        !e.contains(".tmp-"),
+        "the temporary file is not the user's: {e}"
+    );
+    assert_eq!(e.matches("os error").count(), 1, "the OS error once: {e}");
+}
