@@ -6,7 +6,7 @@
 //! (`mu_superlinear_decrease_power`), `KMU` (`mu_linear_decrease_factor`),
 //! `TOL`, `RELAX` (`bound_relax_factor`), `THREADS` (`linsolve_threads`),
 //! `DC` (`reg_static_jacobian`), `NOPAIRS` (no `2 x 2` pivot pairs),
-//! `MONOTONE` / `ADAPTIVE` (`mu_strategy`).
+//! `MONOTONE` / `ADAPTIVE` (`mu_strategy`), `MAXIT` (`max_iter`).
 use apex_nlp::{Nlp, Settings, solve};
 use apex_testproblems::scalable::{Brachistochrone, BrysonDenham};
 
@@ -36,6 +36,9 @@ fn main() {
     }
     if let Some(t) = std::env::var("DC").ok().and_then(|v| v.parse().ok()) {
         s.reg_static_jacobian = t;
+    }
+    if let Some(t) = std::env::var("MAXIT").ok().and_then(|v| v.parse().ok()) {
+        s.max_iter = t;
     }
     if std::env::var("NOPAIRS").is_ok() {
         s.linsolve_pivot_pairs = false;
