@@ -17,6 +17,9 @@
 //! thread count). Values at the last point are cached, so the
 //! objective and the constraints at one trial point cost one model pass, and
 //! the gradient and the Jacobian at an accepted point one derivative pass.
+//! The point evaluations work in per-thread scratch ([`with_scratch`]),
+//! grown on first use: after the first iterations an NLP call allocates
+//! nothing.
 
 use crate::dims::ModelDims;
 use crate::error::OcpError;
@@ -26,8 +29,28 @@ use crate::scheme::{BlockKind, Scheme, Tables};
 use apex_model::{RoadPoint, VehicleModel};
 use apex_nlp::{Dims, EvalError, Multipliers, Nlp};
 use rayon::prelude::*;
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
+
+thread_local! {
+    /// This thread's scratch for point evaluations (see [`with_scratch`]).
+    static SCRATCH: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Runs `f` on `len` entries of this thread's scratch, grown (never
+/// shrunk) as needed, so the parallel passes over the points allocate only
+/// the first time a thread meets a size. The entries hold whatever the
+/// last user left: `f` writes before it reads. (Not reentrant: `f` must
+/// not call `with_scratch`, which would panic on the second borrow.)
+fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    SCRATCH.with_borrow_mut(|buf| {
+        if buf.len() < len {
+            buf.resize(len, 0.0);
+        }
+        f(&mut buf[..len])
+    })
+}
 
 /// One constraint row of the NLP.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -741,13 +764,12 @@ impl LapProblem {
         }
         let d = self.d;
         cache.y.resize(self.n_points() * d.ny, 0.0);
-        cache.y.par_chunks_mut(d.ny).enumerate().for_each_init(
-            || vec![0.0; d.nz],
-            |z, (p, y)| {
+        cache.y.par_chunks_mut(d.ny).enumerate().for_each(|(p, y)| {
+            with_scratch(d.nz, |z| {
                 self.point_z(x, p, z);
                 self.model.eval(z, &self.tables.points[p].road, y);
-            },
-        );
+            })
+        });
         self.check_finite(&cache.y, d.ny, "outputs")?;
         cache.x_values.clear();
         cache.x_values.extend_from_slice(x);
@@ -768,15 +790,15 @@ impl LapProblem {
             .par_chunks_mut(d.ny)
             .zip(cache.jac.par_chunks_mut(nnz.max(1)))
             .enumerate()
-            .map_init(
-                || (vec![0.0; d.nz], vec![0.0; d.ny * d.nz]),
-                |(z, dense), (p, (y, jac))| {
+            .map(|(p, (y, jac))| {
+                with_scratch(d.nz + d.ny * d.nz, |buf| {
+                    let (z, dense) = buf.split_at_mut(d.nz);
                     self.point_z(x, p, z);
                     self.model
                         .eval_jacobian(z, &self.tables.points[p].road, y, dense);
                     (!gather_finite(dense, &self.jac_dense, jac)).then_some(p)
-                },
-            )
+                })
+            })
             .flatten()
             .min();
         if let Some(p) = bad {
@@ -916,9 +938,10 @@ impl Nlp for LapProblem {
             .hess
             .par_chunks_mut(nnz.max(1))
             .enumerate()
-            .map_init(
-                || (vec![0.0; d.nz], vec![0.0; d.ny], vec![0.0; d.nz * d.nz]),
-                |(z, w, dense), (p, hess)| {
+            .map(|(p, hess)| {
+                with_scratch(d.nz + d.ny + d.nz * d.nz, |buf| {
+                    let (z, rest) = buf.split_at_mut(d.nz);
+                    let (w, dense) = rest.split_at_mut(d.ny);
                     w.fill(0.0);
                     for &(g, beta) in &self.point_defects[p] {
                         let r0 = self.defect_row0[g];
@@ -939,8 +962,8 @@ impl Nlp for LapProblem {
                     self.model
                         .eval_hessian(z, &self.tables.points[p].road, w, dense);
                     (!gather_finite(dense, &self.hess_dense, hess)).then_some(p)
-                },
-            )
+                })
+            })
             .flatten()
             .min();
         if let Some(p) = bad {

@@ -4,7 +4,10 @@
 //!   starting points and optimal objective values).
 //! - [`scalable`]: discretised optimal-control problems whose size is a
 //!   parameter and whose optimum is known analytically.
+//! - [`alloc`]: test support, a counting allocator and an observer that
+//!   reads it per solver iteration.
 #![warn(missing_docs)]
 
+pub mod alloc;
 pub mod hs;
 pub mod scalable;
