@@ -17,7 +17,7 @@
 //! thread count). Values at the last point are cached, so the
 //! objective and the constraints at one trial point cost one model pass, and
 //! the gradient and the Jacobian at an accepted point one derivative pass.
-//! The point evaluations work in per-thread scratch ([`with_scratch`]),
+//! The point evaluations work in per-thread scratch (`with_scratch`),
 //! grown on first use: after the first iterations an NLP call allocates
 //! nothing.
 
