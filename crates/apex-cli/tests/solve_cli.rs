@@ -78,6 +78,20 @@ fn a_converged_solve_writes_its_summary_and_trajectory() {
             assert!(!s[key].is_null(), "{key}");
         }
     }
+    // the NLP stage's time split: model callbacks and linear algebra
+    let pm = &stages[1];
+    let (f, la) = (
+        pm["function_time_s"].as_f64().unwrap(),
+        pm["linear_algebra_time_s"].as_f64().unwrap(),
+    );
+    assert!(
+        f > 0.0 && la > 0.0 && f + la <= pm["time_s"].as_f64().unwrap(),
+        "{pm}"
+    );
+    assert!(
+        stages[0]["function_time_s"].is_null(),
+        "qss is not an NLP solve"
+    );
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let rows = csv.lines().filter(|l| !l.starts_with('#')).count();
     assert_eq!(

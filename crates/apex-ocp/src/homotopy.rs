@@ -58,6 +58,12 @@ pub struct StageReport {
     pub time_s: f64,
     /// Lap time of the stage's solution \[s\], if it converged.
     pub lap_time_s: Option<f64>,
+    /// Of the solve's wall time, the time in the model's callbacks and in
+    /// the sparse linear algebra \[s\] (the solver's own timers,
+    /// [`apex_nlp::Statistics::function_time`] and
+    /// [`apex_nlp::Statistics::linear_algebra_time`]); `None` for a stage
+    /// that is not an NLP solve.
+    pub solver_split_s: Option<(f64, f64)>,
 }
 
 impl StageReport {
@@ -71,6 +77,7 @@ impl StageReport {
             iterations: 0,
             time_s,
             lap_time_s,
+            solver_split_s: None,
         }
     }
 }
@@ -207,6 +214,10 @@ pub fn solve_homotopy(
             iterations: solution.iterations,
             time_s: clock.elapsed().as_secs_f64(),
             lap_time_s: converged.then_some(trajectory.lap_time),
+            solver_split_s: Some((
+                solution.stats.function_time().as_secs_f64(),
+                solution.stats.linear_algebra_time().as_secs_f64(),
+            )),
         });
         if last || !converged {
             return Ok(LapSolution {

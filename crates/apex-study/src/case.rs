@@ -234,6 +234,15 @@ pub struct StageOutcome {
     pub time_s: f64,
     /// Lap time of the stage's solution \[s\], if it converged.
     pub lap_time_s: Option<f64>,
+    /// Of `time_s`, the solver's time in the model's callbacks \[s\]
+    /// (absent for stages that are not NLP solves, and in summaries
+    /// written before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub function_time_s: Option<f64>,
+    /// Of `time_s`, the solver's time in the sparse linear algebra
+    /// (symbolic analysis, factorisations, solves, residual products) \[s\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear_algebra_time_s: Option<f64>,
 }
 
 /// Opaque warm-start data produced by a runner and handed back to it when an

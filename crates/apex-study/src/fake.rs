@@ -658,6 +658,8 @@ impl CaseRunner for FakeRunner {
                         _ if last && acceptable => None,
                         _ => Some(lap_time * (1.0 + 0.01 * (stage_count - 1 - k) as f64)),
                     },
+                    function_time_s: None,
+                    linear_algebra_time_s: None,
                 }
             })
             .collect();

@@ -349,6 +349,8 @@ fn stage_outcome(r: &StageReport) -> StageOutcome {
         iterations: r.iterations,
         time_s: r.time_s,
         lap_time_s: r.lap_time_s,
+        function_time_s: r.solver_split_s.map(|(f, _)| f),
+        linear_algebra_time_s: r.solver_split_s.map(|(_, la)| la),
     }
 }
 

@@ -174,18 +174,20 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         outcome.n_nodes, outcome.n_variables, outcome.n_constraints
     );
     println!(
-        "  {:<8} {:<20} {:>6} {:>9} {:>12}",
-        "stage", "status", "iter", "time [s]", "lap [s]"
+        "  {:<8} {:<20} {:>6} {:>9} {:>11} {:>13} {:>12}",
+        "stage", "status", "iter", "time [s]", "model [s]", "lin. alg. [s]", "lap [s]"
     );
+    let secs = |t: Option<f64>| t.map_or("-".to_string(), |t| format!("{t:.3}"));
     for s in &outcome.stages {
-        let lap = s.lap_time_s.map_or("-".to_string(), |t| format!("{t:.3}"));
         println!(
-            "  {:<8} {:<20} {:>6} {:>9.3} {:>12}",
+            "  {:<8} {:<20} {:>6} {:>9.3} {:>11} {:>13} {:>12}",
             s.name,
             s.status.to_string(),
             s.iterations,
             s.time_s,
-            lap
+            secs(s.function_time_s),
+            secs(s.linear_algebra_time_s),
+            secs(s.lap_time_s)
         );
     }
     if !outcome.zigzag.is_empty() {
