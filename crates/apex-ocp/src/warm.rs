@@ -49,12 +49,17 @@ impl Samples {
             .chain(model.controls())
             .map(|v| v.name)
             .collect();
+        // Along `s`; where two points share an `s` (controls constant per
+        // interval: the end of interval k - 1 and node k), the node last,
+        // so that from `s_k` on the samples hold interval k's control.
+        let mut is_node = vec![false; problem.n_points()];
+        for k in 0..problem.mesh().intervals() {
+            is_node[problem.node_point(k)] = true;
+        }
         let mut order: Vec<usize> = (0..problem.n_points()).collect();
         order.sort_by(|&a, &b| {
-            problem
-                .point_location(a)
-                .0
-                .total_cmp(&problem.point_location(b).0)
+            let (sa, sb) = (problem.point_location(a).0, problem.point_location(b).0);
+            sa.total_cmp(&sb).then(is_node[a].cmp(&is_node[b]))
         });
         let mut s = Vec::with_capacity(order.len());
         let mut kinematics = Vec::with_capacity(order.len());

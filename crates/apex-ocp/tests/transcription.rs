@@ -111,3 +111,35 @@ fn control_samples_follow_the_scheme() {
         }
     }
 }
+
+/// A warm start from a solution of the same model, mesh and scheme gives
+/// that point back: every state and control of every variable block (for
+/// controls constant per interval, each interval's own control, not its
+/// neighbour's, at the node where two samples share `s`).
+#[test]
+fn a_warm_start_on_the_same_problem_gives_the_point_back() {
+    for scheme in [
+        Scheme::Trapezoidal,
+        Scheme::HermiteSimpson,
+        Scheme::HermiteSimpsonLinear,
+        Scheme::ConstantControls,
+    ] {
+        let p = problem(scheme, 12);
+        let mut x = vec![0.0; p.dims().n];
+        p.initial_point(&mut x);
+        let samples = apex_ocp::Samples::from_solution(&p, &x);
+        let model: Arc<dyn VehicleModel> = Arc::new(MockPointMass::new(1e-3));
+        let again = LapProblem::new(model.clone(), wiggly_mesh(12), scheme, &|s, road, z| {
+            samples.guess(model.as_ref(), s, road, z)
+        })
+        .unwrap();
+        let mut y = vec![0.0; x.len()];
+        again.initial_point(&mut y);
+        for (j, (a, b)) in x.iter().zip(&y).enumerate() {
+            assert!(
+                (a - b).abs() < 1e-12,
+                "{scheme}: variable {j}: {a} against {b}"
+            );
+        }
+    }
+}
