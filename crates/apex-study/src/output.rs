@@ -83,9 +83,10 @@ impl Drop for TempDir {
     }
 }
 
-/// Checks that the results of a run can go to `out` (a directory that
-/// exists or can be created): called before a run, so that a bad `--out`
-/// fails at once instead of after the solves.
+/// Checks that results can go to the directory `out` (it exists or can
+/// be created): called before `apex run` or `apex solve --out` solves
+/// anything, so that a bad `--out` fails at once instead of after the
+/// solves.
 pub fn check_results_dir(out: &Path) -> Result<(), StudyError> {
     results_dir(out).map(|_| ())
 }

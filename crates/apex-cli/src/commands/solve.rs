@@ -128,14 +128,7 @@ fn summary_json(case: &Case, o: &CaseOutcome) -> serde_json::Value {
 /// than after it.
 fn check_outputs(args: &SolveArgs) -> anyhow::Result<()> {
     if let Some(dir) = &args.out {
-        let existing = dir.ancestors().find(|a| a.exists());
-        if let Some(a) = existing.filter(|a| !a.is_dir()) {
-            anyhow::bail!(
-                "--out {}: {} exists and is not a directory",
-                dir.display(),
-                a.display()
-            );
-        }
+        apex_study::check_results_dir(dir).with_context(|| format!("--out {}", dir.display()))?;
     }
     if let Some(file) = &args.json {
         if file.is_dir() {
