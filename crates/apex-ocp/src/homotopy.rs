@@ -93,6 +93,22 @@ pub struct HomotopyOptions {
     /// stage ends near the optimum of a nearby problem, so starting with a
     /// small `mu` keeps its complementarity instead of re-centring.
     pub warm_mu_init: f64,
+    /// Barrier parameter at which a warm-started stage begins when the
+    /// start lacks some of its model's states or controls (point mass to
+    /// single track: sideslip, yaw rate, steering and the powers come from
+    /// the model's [`guess`](apex_model::VehicleModel::guess), not from a
+    /// solution). Such a start is far from the stage's optimum (on Mugello
+    /// the single-track stage starts with a primal infeasibility of 5.8,
+    /// the d-q stage after it with 0.2) and its first steps at
+    /// `warm_mu_init` are cut to a few per cent by the
+    /// fraction-to-the-boundary rule. With `1e-3` (default) instead of
+    /// `1e-4` the intermediate st-ce stage took 17-39 iterations instead of
+    /// 28-49 on the 14 circuits and the whole homotopy 8.9 % (battery on)
+    /// and 7.4 % (off) fewer iterations, with the same laps (`1e-2`: 7.6 %,
+    /// `3e-3`: 4.5 %, battery on). As the last stage (`--model st-ce`) it
+    /// neither gains nor loses (1152 iterations against 1147 on five
+    /// circuits).
+    pub warm_mu_init_guessed: f64,
     /// Carry constraint and bound multipliers between stages.
     pub carry_multipliers: bool,
     /// Convergence tolerance of every stage but the last (`None`: the
@@ -114,6 +130,7 @@ impl Default for HomotopyOptions {
             scheme: Scheme::default(),
             settings: Settings::default(),
             warm_mu_init: 1e-4,
+            warm_mu_init_guessed: 1e-3,
             carry_multipliers: true,
             intermediate_tol: Some(1e-3),
         }
@@ -182,6 +199,7 @@ pub fn solve_homotopy(
     for (i, stage) in stages.iter().enumerate() {
         let clock = Instant::now();
         let mut problem = stage_problem(stage, mesh, options.scheme, &samples)?;
+        let guessed = !samples.has_every_variable_of(stage.model.as_ref());
         let last = i + 1 == stages.len();
         let mut settings = options.settings.clone();
         if let (false, Some(tol)) = (last, options.intermediate_tol) {
@@ -198,7 +216,11 @@ pub fn solve_homotopy(
             None => start_multipliers.cloned(),
         };
         if let Some(named) = carried.filter(|_| options.carry_multipliers) {
-            settings.mu_init = options.warm_mu_init;
+            settings.mu_init = if guessed {
+                options.warm_mu_init_guessed
+            } else {
+                options.warm_mu_init
+            };
             problem.set_warm_start(Some(problem.warm_multipliers(&named)));
             settings.warm_start_init_point = true;
         }

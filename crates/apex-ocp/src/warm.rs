@@ -86,6 +86,17 @@ impl Samples {
         self.length
     }
 
+    /// Whether the samples hold every state and control of `model` (they
+    /// come from a solve of a model with all of them), so that a start
+    /// from them copies every variable instead of guessing some.
+    pub fn has_every_variable_of(&self, model: &dyn VehicleModel) -> bool {
+        model
+            .states()
+            .iter()
+            .chain(model.controls())
+            .all(|v| self.names.contains(&v.name))
+    }
+
     /// The two samples around `s` and the weight of the second.
     fn bracket(&self, s: f64) -> (usize, usize, f64) {
         let n = self.s.len();

@@ -1,43 +1,53 @@
-//! The homotopy driver's intermediate tolerance: stages before the last are
-//! stopped once the barrier problem the next stage starts from is solved,
-//! and the last stage still meets the full tolerance and finds the same lap.
+//! The homotopy driver: stages before the last are stopped once the barrier
+//! problem the next stage starts from is solved, and the last stage still
+//! meets the full tolerance and finds the same lap; a stage that has to
+//! guess some of its variables starts at its own barrier parameter.
 
 mod pm_lap;
 
 use apex_model::{Car, ModelChoice, PointMass, VehicleModel};
 use apex_nlp::Status;
-use apex_ocp::{HomotopyOptions, LapSolution, Mesh, Scheme, Stage};
-use pm_lap::solve_from_qss;
+use apex_ocp::{HomotopyObserver, HomotopyOptions, LapProblem, LapSolution, Mesh, Scheme, Stage};
+use pm_lap::{solve_from_qss, solve_from_qss_observed};
 use std::sync::Arc;
 
-/// The shipped handling circuit, point mass then single track with the
-/// constant-efficiency motor, at ds = 10 m.
-fn solve(intermediate_tol: Option<f64>) -> LapSolution {
+/// The shipped handling circuit at ds = 10 m.
+fn handling_mesh() -> Mesh {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../tracks/handling.kappa.csv"
     );
     let track = apex_track::load(std::path::Path::new(path)).unwrap();
-    let mesh = Mesh::from_track(&track, 10.0).unwrap();
+    Mesh::from_track(&track, 10.0).unwrap()
+}
+
+/// The stages `names` (`"pm"` or a single-track model name) of the default car.
+fn stages(names: &[&str]) -> Vec<Stage> {
     let car = Car::default();
-    let pm = PointMass::new(&car).unwrap();
-    let st_ce = ModelChoice::parse("st-ce").unwrap().build(&car).unwrap();
-    let stages = [
-        Stage {
-            name: "pm".into(),
-            model: Arc::new(pm) as Arc<dyn VehicleModel>,
-        },
-        Stage {
-            name: "st-ce".into(),
-            model: Arc::from(st_ce),
-        },
-    ];
+    names
+        .iter()
+        .map(|&name| Stage {
+            name: name.into(),
+            model: if name == "pm" {
+                Arc::new(PointMass::new(&car).unwrap()) as Arc<dyn VehicleModel>
+            } else {
+                Arc::from(ModelChoice::parse(name).unwrap().build(&car).unwrap())
+            },
+        })
+        .collect()
+}
+
+/// Point mass then single track with the constant-efficiency motor.
+fn solve(intermediate_tol: Option<f64>) -> LapSolution {
     let options = HomotopyOptions {
         scheme: Scheme::HermiteSimpson,
         intermediate_tol,
+        // the single-track stage starts where the point mass ended, as
+        // each stage did before this option: the tolerance's effect alone
+        warm_mu_init_guessed: HomotopyOptions::default().warm_mu_init,
         ..HomotopyOptions::default()
     };
-    let lap = solve_from_qss(&mesh, &stages, &options);
+    let lap = solve_from_qss(&handling_mesh(), &stages(&["pm", "st-ce"]), &options);
     assert!(lap.converged(), "{:?}", lap.solution.status);
     lap
 }
@@ -66,5 +76,55 @@ fn loose_intermediate_stages_end_at_the_same_lap() {
     assert!(
         li.iter().sum::<u32>() < ti.iter().sum::<u32>(),
         "{li:?} against {ti:?}"
+    );
+}
+
+/// Records the barrier parameter of each stage's first iterate.
+#[derive(Default)]
+struct FirstMu {
+    stages: Vec<(String, Option<f64>)>,
+}
+
+impl apex_nlp::Observer for FirstMu {
+    fn on_iter(&mut self, record: &apex_nlp::IterRecord, _x: &[f64]) -> apex_nlp::Control {
+        if let Some((_, mu @ None)) = self.stages.last_mut() {
+            *mu = Some(record.mu);
+        }
+        apex_nlp::Control::Continue
+    }
+}
+
+impl HomotopyObserver for FirstMu {
+    fn begin_stage(&mut self, name: &str, _problem: &LapProblem) {
+        self.stages.push((name.to_string(), None));
+    }
+}
+
+#[test]
+fn a_stage_that_guesses_variables_starts_at_its_own_barrier_parameter() {
+    let options = HomotopyOptions::default();
+    let mut observer = FirstMu::default();
+    let lap = solve_from_qss_observed(
+        &handling_mesh(),
+        &stages(&["pm", "st-ce", "st-dq"]),
+        &options,
+        &mut observer,
+    );
+    assert!(lap.converged(), "{:?}", lap.solution.status);
+    let first: Vec<(&str, f64)> = observer
+        .stages
+        .iter()
+        .map(|(name, mu)| (name.as_str(), mu.unwrap()))
+        .collect();
+    // the point mass starts cold; the single track guesses its sideslip,
+    // yaw rate, steering and powers from the point mass's kinematics; the
+    // d-q motor stage copies every variable of the constant-efficiency one
+    assert_eq!(
+        first,
+        [
+            ("pm", options.settings.mu_init),
+            ("st-ce", options.warm_mu_init_guessed),
+            ("st-dq", options.warm_mu_init),
+        ]
     );
 }

@@ -4,27 +4,30 @@
 
 use apex_model::{Car, PointMass, VehicleModel, qss_lap};
 use apex_nlp::Settings;
-use apex_ocp::{HomotopyOptions, LapSolution, Mesh, Samples, Scheme, Stage, solve_homotopy};
+use apex_ocp::{
+    HomotopyObserver, HomotopyOptions, LapSolution, Mesh, Samples, Scheme, Stage, solve_homotopy,
+};
 use std::sync::Arc;
 
 /// Runs `stages` on `mesh` from the default car's quasi-steady-state lap.
 pub fn solve_from_qss(mesh: &Mesh, stages: &[Stage], options: &HomotopyOptions) -> LapSolution {
+    solve_from_qss_observed(mesh, stages, options, &mut apex_nlp::NoObserver)
+}
+
+/// [`solve_from_qss`] with an observer of every stage.
+pub fn solve_from_qss_observed(
+    mesh: &Mesh,
+    stages: &[Stage],
+    options: &HomotopyOptions,
+    observer: &mut dyn HomotopyObserver,
+) -> LapSolution {
     let pm = PointMass::new(&Car::default()).unwrap();
     let kappa: Vec<f64> = (0..mesh.intervals())
         .map(|k| mesh.road_node(k).kappa)
         .collect();
     let qss = qss_lap(&pm, &kappa, mesh.step(0)).unwrap();
     let start = Samples::from_kinematics(mesh.length(), mesh.nodes().to_vec(), qss.kinematics());
-    solve_homotopy(
-        mesh,
-        start,
-        None,
-        vec![],
-        stages,
-        options,
-        &mut apex_nlp::NoObserver,
-    )
-    .unwrap()
+    solve_homotopy(mesh, start, None, vec![], stages, options, observer).unwrap()
 }
 
 /// Solves the default car's point mass on `track` at ds = 5 m with `scheme`;
