@@ -6,7 +6,9 @@
 //! model's [`guess`](apex_model::VehicleModel::guess), same-named states and
 //! controls copied) and, with the multipliers of rows and bounds that exist
 //! in both problems, warm-starts the interior-point solver at a small
-//! barrier parameter. Stages before the last only need to reach that
+//! barrier parameter (larger where the start had to guess some of the
+//! model's variables, [`HomotopyOptions::warm_mu_init_guessed`]). Stages
+//! before the last only need to reach that
 //! barrier parameter ([`HomotopyOptions::intermediate_tol`]); the last is
 //! solved to the full tolerance. The driver owns
 //! the loop the way argmin's executor does: every stage is timed, observed
