@@ -5,7 +5,7 @@
 
 mod pm_lap;
 
-use apex_model::{Car, ModelChoice, PointMass, VehicleModel};
+use apex_model::{Car, ModelChoice};
 use apex_nlp::Status;
 use apex_ocp::{HomotopyObserver, HomotopyOptions, LapProblem, LapSolution, Mesh, Scheme, Stage};
 use pm_lap::{solve_from_qss, solve_from_qss_observed};
@@ -21,18 +21,14 @@ fn handling_mesh() -> Mesh {
     Mesh::from_track(&track, 10.0).unwrap()
 }
 
-/// The stages `names` (`"pm"` or a single-track model name) of the default car.
+/// The stages `names` (model names of `ModelChoice::parse`) of the default car.
 fn stages(names: &[&str]) -> Vec<Stage> {
     let car = Car::default();
     names
         .iter()
         .map(|&name| Stage {
             name: name.into(),
-            model: if name == "pm" {
-                Arc::new(PointMass::new(&car).unwrap()) as Arc<dyn VehicleModel>
-            } else {
-                Arc::from(ModelChoice::parse(name).unwrap().build(&car).unwrap())
-            },
+            model: Arc::from(ModelChoice::parse(name).unwrap().build(&car).unwrap()),
         })
         .collect()
 }
