@@ -10,7 +10,12 @@
 //! model's variables, [`HomotopyOptions::warm_mu_init_guessed`]). Stages
 //! before the last only need to reach that
 //! barrier parameter ([`HomotopyOptions::intermediate_tol`]); the last is
-//! solved to the full tolerance. The driver owns
+//! solved to the full tolerance. A stage marked [`Stage::converge`] is
+//! solved to the full tolerance too, and the next stage, a nearby problem
+//! with the same variables, starts at the end of the barrier path
+//! ([`HomotopyOptions::refine_mu_init`]): continuation on the smoothing of
+//! the one-way efficiencies (spec section 3), the d-q model first with a
+//! 5 kW smoothing, then with the spec's 500 W. The driver owns
 //! the loop the way argmin's executor does: every stage is timed, observed
 //! and reported the same way, and the first stage that does not converge
 //! stops the run with its status.
@@ -43,6 +48,24 @@ pub struct Stage {
     pub name: String,
     /// The model solved in this stage.
     pub model: Arc<dyn VehicleModel>,
+    /// Solve this stage to the final tolerance even when stages follow,
+    /// and start the next one at [`HomotopyOptions::refine_mu_init`]: for a
+    /// stage whose successor is a nearby problem with the same variables
+    /// (the same model with narrower smoothing, spec section 3), which then
+    /// needs only the end of the barrier path. `false` for the usual
+    /// climb in model fidelity.
+    pub converge: bool,
+}
+
+impl Stage {
+    /// A stage of the usual climb (`converge = false`).
+    pub fn new(name: impl Into<String>, model: Arc<dyn VehicleModel>) -> Self {
+        Self {
+            name: name.into(),
+            model,
+            converge: false,
+        }
+    }
 }
 
 /// What happened in one stage.
@@ -124,6 +147,12 @@ pub struct HomotopyOptions {
     /// 14 circuits this took 42 % fewer iterations than solving every
     /// stage to `1e-8` (Hermite-Simpson, battery on), with the same laps.
     pub intermediate_tol: Option<f64>,
+    /// Barrier parameter at which a stage begins after a stage solved to
+    /// the final tolerance ([`Stage::converge`]) with the same variables.
+    /// On Mugello the d-q stage at the spec's 500 W smoothing took 10
+    /// iterations from the converged solution at 5 kW started at `1e-9`
+    /// (`1e-8`: 14), against 110 for the d-q stage after st-ce.
+    pub refine_mu_init: f64,
 }
 
 impl Default for HomotopyOptions {
@@ -135,6 +164,7 @@ impl Default for HomotopyOptions {
             warm_mu_init_guessed: 1e-3,
             carry_multipliers: true,
             intermediate_tol: Some(1e-3),
+            refine_mu_init: 1e-9,
         }
     }
 }
@@ -203,8 +233,9 @@ pub fn solve_homotopy(
         let mut problem = stage_problem(stage, mesh, options.scheme, &samples)?;
         let guessed = !samples.has_every_variable_of(stage.model.as_ref());
         let last = i + 1 == stages.len();
+        let refine = i > 0 && stages[i - 1].converge && !guessed;
         let mut settings = options.settings.clone();
-        if let (false, Some(tol)) = (last, options.intermediate_tol) {
+        if let (false, false, Some(tol)) = (last, stage.converge, options.intermediate_tol) {
             settings.tol = settings.tol.max(tol);
         }
         let carried = match &previous {
@@ -220,6 +251,8 @@ pub fn solve_homotopy(
         if let Some(named) = carried.filter(|_| options.carry_multipliers) {
             settings.mu_init = if guessed {
                 options.warm_mu_init_guessed
+            } else if refine {
+                options.refine_mu_init
             } else {
                 options.warm_mu_init
             };

@@ -26,9 +26,11 @@ fn stages(names: &[&str]) -> Vec<Stage> {
     let car = Car::default();
     names
         .iter()
-        .map(|&name| Stage {
-            name: name.into(),
-            model: Arc::from(ModelChoice::parse(name).unwrap().build(&car).unwrap()),
+        .map(|&name| {
+            Stage::new(
+                name,
+                Arc::from(ModelChoice::parse(name).unwrap().build(&car).unwrap()),
+            )
         })
         .collect()
 }

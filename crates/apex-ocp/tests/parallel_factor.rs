@@ -21,10 +21,7 @@ fn parallel_factorisation_finds_the_same_lap() {
     let track = apex_track::load(std::path::Path::new(path)).unwrap();
     let mesh = Mesh::from_track(&track, 1.0).unwrap();
     let pm = PointMass::new(&Car::default()).unwrap();
-    let stages = [Stage {
-        name: "pm".into(),
-        model: Arc::new(pm) as Arc<dyn VehicleModel>,
-    }];
+    let stages = [Stage::new("pm", Arc::new(pm) as Arc<dyn VehicleModel>)];
     let lap = |threads: usize| {
         let mut options = HomotopyOptions {
             scheme: Scheme::Trapezoidal,

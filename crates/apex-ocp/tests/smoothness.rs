@@ -38,15 +38,17 @@ fn worst(z: &[(String, f64)]) -> f64 {
 fn st_dq_zigzag(scheme: Scheme) -> Vec<(String, f64)> {
     let mesh = Mesh::from_track(&mugello(), 5.0).unwrap();
     let car = Car::default();
-    let stage = |name: &str| Stage {
-        name: name.into(),
-        model: Arc::from(ModelChoice::parse(name).unwrap().build(&car).unwrap()),
+    let stage = |name: &str| {
+        Stage::new(
+            name,
+            Arc::from(ModelChoice::parse(name).unwrap().build(&car).unwrap()),
+        )
     };
     let stages = [
-        Stage {
-            name: "pm".into(),
-            model: Arc::new(PointMass::new(&car).unwrap()) as Arc<dyn VehicleModel>,
-        },
+        Stage::new(
+            "pm",
+            Arc::new(PointMass::new(&car).unwrap()) as Arc<dyn VehicleModel>,
+        ),
         stage("st-ce"),
         stage("st-dq"),
     ];

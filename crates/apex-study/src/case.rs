@@ -65,7 +65,11 @@ impl ModelChoice {
     }
 
     /// The homotopy used when a manifest gives none: quasi-steady-state
-    /// guess, then every model up to this one.
+    /// guess, then every model up to this one; the d-q model is solved
+    /// first with wide smoothing ([`Stage::WideSmoothing`]). On the 28
+    /// solves of the README's robustness table that continuation took the
+    /// d-q stages from 2244 to 1186 iterations with the battery on and from
+    /// 1389 to 1112 off, every solve converging.
     pub fn default_homotopy(self) -> Vec<Stage> {
         let mut stages = vec![Stage::Qss];
         stages.extend(
@@ -74,6 +78,9 @@ impl ModelChoice {
                 .take_while(|&m| m <= self)
                 .map(Stage::Model),
         );
+        if self == ModelChoice::SingleTrackDq {
+            stages.insert(stages.len() - 1, Stage::WideSmoothing(self));
+        }
         stages
     }
 }
@@ -92,28 +99,53 @@ pub enum Stage {
     Qss,
     /// A full solve of one model.
     Model(ModelChoice),
+    /// A single-track model with the one-way efficiencies smoothed over
+    /// [`WIDE_SMOOTHING_FACTOR`] times the car's `smoothing_w` (5 kW for
+    /// the reference car, spec section 3), solved to the full tolerance;
+    /// the stage after it, the same model at the car's smoothing, starts
+    /// from that solution at the end of the barrier path
+    /// (`apex_ocp::HomotopyOptions::refine_mu_init`). Names `st-ce-wide`,
+    /// `st-dq-wide`. Continuation on the smoothing: the sharp 500 W kinks
+    /// make the d-q stage's Newton matrices slightly indefinite where a
+    /// power flow crosses zero, and the inertia correction then damps every
+    /// flat direction (docs/performance.md); at 5 kW they do not, and from
+    /// that solution the 500 W problem is a few Newton steps away (Mugello:
+    /// 41 + 10 iterations against 110).
+    WideSmoothing(ModelChoice),
 }
 
+/// How much wider than the car's `smoothing_w` a
+/// [`Stage::WideSmoothing`] stage smooths the one-way efficiencies.
+pub const WIDE_SMOOTHING_FACTOR: f64 = 10.0;
+
 impl Stage {
-    /// The name used in manifests (`qss`, `pm`, `st-ce`, `st-dq`).
+    /// The name used in manifests (`qss`, `pm`, `st-ce`, `st-dq`,
+    /// `st-ce-wide`, `st-dq-wide`).
     pub fn name(self) -> &'static str {
         match self {
             Stage::Qss => "qss",
             Stage::Model(m) => m.name(),
+            Stage::WideSmoothing(ModelChoice::PointMass) => "pm-wide",
+            Stage::WideSmoothing(ModelChoice::SingleTrackConstantEfficiency) => "st-ce-wide",
+            Stage::WideSmoothing(ModelChoice::SingleTrackDq) => "st-dq-wide",
         }
     }
 
     /// Parses a manifest name.
     pub fn from_name(name: &str) -> Option<Self> {
-        if name == "qss" {
-            Some(Stage::Qss)
-        } else {
-            ModelChoice::from_name(name).map(Stage::Model)
+        match name {
+            "qss" => Some(Stage::Qss),
+            "st-ce-wide" => Some(Stage::WideSmoothing(
+                ModelChoice::SingleTrackConstantEfficiency,
+            )),
+            "st-dq-wide" => Some(Stage::WideSmoothing(ModelChoice::SingleTrackDq)),
+            _ => ModelChoice::from_name(name).map(Stage::Model),
         }
     }
 
     /// Every accepted stage name.
-    pub const NAMES: [&'static str; 4] = ["qss", "pm", "st-ce", "st-dq"];
+    pub const NAMES: [&'static str; 6] =
+        ["qss", "pm", "st-ce", "st-dq", "st-ce-wide", "st-dq-wide"];
 }
 
 impl fmt::Display for Stage {
@@ -358,7 +390,7 @@ mod tests {
             .iter()
             .map(|s| s.name())
             .collect();
-        assert_eq!(names, ["qss", "pm", "st-ce", "st-dq"]);
+        assert_eq!(names, ["qss", "pm", "st-ce", "st-dq-wide", "st-dq"]);
         assert_eq!(
             ModelChoice::PointMass.default_homotopy(),
             [Stage::Qss, Stage::Model(ModelChoice::PointMass)]

@@ -21,7 +21,9 @@ use apex_nlp::Settings;
 use apex_ocp::homotopy::{HomotopyOptions, StageReport, status_name};
 use apex_ocp::{Mesh, NamedMultipliers, Samples, Scheme, solve_homotopy};
 
-use crate::case::{Case, CaseOutcome, CaseRunner, ModelChoice, Stage, StageOutcome, Status};
+use crate::case::{
+    Case, CaseOutcome, CaseRunner, ModelChoice, Stage, StageOutcome, Status, WIDE_SMOOTHING_FACTOR,
+};
 use crate::error::StudyError;
 use crate::overrides::apply_overrides;
 use crate::sink::{IterationSink, SinkFactory};
@@ -284,10 +286,18 @@ fn prepare(case: &Case) -> Result<Prepared, StudyError> {
                     "'qss' can only be the first stage (it is the initial guess)",
                 ));
             }
-            Stage::Model(m) => stages.push(apex_ocp::Stage {
-                name: m.name().to_string(),
-                model: stage_model(*m, case.battery, &car)?,
-            }),
+            Stage::Model(m) => stages.push(apex_ocp::Stage::new(
+                m.name(),
+                stage_model(*m, case.battery, &car)?,
+            )),
+            Stage::WideSmoothing(m) => {
+                let mut wide = car.clone();
+                wide.numerics.smoothing_w *= WIDE_SMOOTHING_FACTOR;
+                stages.push(apex_ocp::Stage {
+                    converge: true,
+                    ..apex_ocp::Stage::new(stage.name(), stage_model(*m, case.battery, &wide)?)
+                });
+            }
         }
     }
     Ok(Prepared {

@@ -37,7 +37,9 @@ pub struct SolveArgs {
     /// the car's tables, e.g. `[battery]\ncapacity_ah = 20.0`).
     #[arg(long)]
     vehicle: Option<PathBuf>,
-    /// Homotopy stages, comma separated (default: qss and every model up to --model).
+    /// Homotopy stages, comma separated (default: qss and every model up to
+    /// --model, with st-dq-wide, the d-q model at ten times the smoothing,
+    /// before st-dq).
     #[arg(long, value_delimiter = ',')]
     homotopy: Option<Vec<String>>,
     /// Solver settings as TOML (the `[solver]` table of a manifest).
@@ -167,13 +169,13 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         outcome.n_nodes, outcome.n_variables, outcome.n_constraints
     );
     println!(
-        "  {:<8} {:<20} {:>6} {:>9} {:>11} {:>13} {:>12}",
+        "  {:<10} {:<18} {:>6} {:>9} {:>11} {:>13} {:>12}",
         "stage", "status", "iter", "time [s]", "model [s]", "lin. alg. [s]", "lap [s]"
     );
     let secs = |t: Option<f64>| t.map_or("-".to_string(), |t| format!("{t:.3}"));
     for s in &outcome.stages {
         println!(
-            "  {:<8} {:<20} {:>6} {:>9.3} {:>11} {:>13} {:>12}",
+            "  {:<10} {:<18} {:>6} {:>9.3} {:>11} {:>13} {:>12}",
             s.name,
             s.status.to_string(),
             s.iterations,

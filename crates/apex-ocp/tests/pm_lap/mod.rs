@@ -36,10 +36,7 @@ pub fn solve_from_qss_observed(
 pub fn solve_point_mass(track: &apex_track::Track, scheme: Scheme) -> LapSolution {
     let mesh = Mesh::from_track(track, 5.0).unwrap();
     let pm = PointMass::new(&Car::default()).unwrap();
-    let stages = [Stage {
-        name: "pm".into(),
-        model: Arc::new(pm) as Arc<dyn VehicleModel>,
-    }];
+    let stages = [Stage::new("pm", Arc::new(pm) as Arc<dyn VehicleModel>)];
     let mut settings = Settings::default();
     settings.print_level = 0;
     let options = HomotopyOptions {
