@@ -68,8 +68,8 @@ impl ModelChoice {
     /// guess, then every model up to this one; the d-q model is solved
     /// first with wide smoothing ([`Stage::WideSmoothing`]). On the 28
     /// solves of the README's robustness table that continuation took the
-    /// d-q stages from 2244 to 1186 iterations with the battery on and from
-    /// 1389 to 1112 off, every solve converging.
+    /// homotopies from 2927 to 1884 iterations in all with the battery on
+    /// and from 2056 to 1776 off, every solve converging.
     pub fn default_homotopy(self) -> Vec<Stage> {
         let mut stages = vec![Stage::Qss];
         stages.extend(
