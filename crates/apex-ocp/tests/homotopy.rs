@@ -1,7 +1,9 @@
 //! The homotopy driver: stages before the last are stopped once the barrier
 //! problem the next stage starts from is solved, and the last stage still
 //! meets the full tolerance and finds the same lap; a stage that has to
-//! guess some of its variables starts at its own barrier parameter.
+//! guess some of its variables starts at its own barrier parameter; a stage
+//! marked `converge` is solved to the end and the next starts at the end of
+//! the barrier path.
 
 mod pm_lap;
 
@@ -124,5 +126,51 @@ fn a_stage_that_guesses_variables_starts_at_its_own_barrier_parameter() {
             ("st-ce", options.warm_mu_init_guessed),
             ("st-dq", options.warm_mu_init),
         ]
+    );
+}
+
+#[test]
+fn a_converged_stage_is_refined_from_the_end_of_the_barrier_path() {
+    // the d-q model at ten times the spec's smoothing, solved to the full
+    // tolerance, then at the spec's 500 W from it
+    let car = Car::default();
+    let mut wide = car.clone();
+    wide.numerics.smoothing_w *= 10.0;
+    let dq = |car: &Car| -> Arc<dyn apex_model::VehicleModel> {
+        Arc::from(ModelChoice::parse("st-dq").unwrap().build(car).unwrap())
+    };
+    let mut all = stages(&["pm", "st-ce"]);
+    all.push(Stage {
+        converge: true,
+        ..Stage::new("st-dq-wide", dq(&wide))
+    });
+    all.push(Stage::new("st-dq", dq(&car)));
+    let options = HomotopyOptions::default();
+    let mut observer = FirstMu::default();
+    let lap = solve_from_qss_observed(&handling_mesh(), &all, &options, &mut observer);
+    assert!(lap.converged(), "{:?}", lap.solution.status);
+    let first: Vec<f64> = observer.stages.iter().map(|(_, mu)| mu.unwrap()).collect();
+    assert_eq!(first[2], options.warm_mu_init);
+    assert_eq!(first[3], options.refine_mu_init);
+    // the wide stage met the full tolerance although a stage followed, so
+    // its lap is a result of its own, close to the 500 W one
+    let wide_lap = lap.stages[2].lap_time_s.unwrap();
+    let lap_time = lap.lap_time().unwrap();
+    assert!(
+        (wide_lap - lap_time).abs() < 1e-3 * lap_time,
+        "{wide_lap} against {lap_time}"
+    );
+    // and the 500 W problem is a few Newton steps from it
+    assert!(lap.stages[3].iterations <= 20, "{:?}", lap.stages[3]);
+    // the same lap as the climb without the wide stage, to a nearby local optimum
+    let plain = solve_from_qss(
+        &handling_mesh(),
+        &stages(&["pm", "st-ce", "st-dq"]),
+        &options,
+    );
+    let plain_lap = plain.lap_time().unwrap();
+    assert!(
+        (plain_lap - lap_time).abs() < 1e-5 * lap_time,
+        "{plain_lap} against {lap_time}"
     );
 }
