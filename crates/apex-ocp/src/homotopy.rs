@@ -15,7 +15,7 @@
 //! with the same variables, starts at the end of the barrier path
 //! ([`HomotopyOptions::refine_mu_init`]): continuation on the smoothing of
 //! the one-way efficiencies (spec section 3), the d-q model first with a
-//! 5 kW smoothing, then with the spec's 500 W. The driver owns
+//! 10 kW smoothing, then with the spec's 500 W. The driver owns
 //! the loop the way argmin's executor does: every stage is timed, observed
 //! and reported the same way, and the first stage that does not converge
 //! stops the run with its status.
@@ -151,7 +151,8 @@ pub struct HomotopyOptions {
     /// the final tolerance ([`Stage::converge`]) with the same variables.
     /// On Mugello the d-q stage at the spec's 500 W smoothing took 10
     /// iterations from the converged solution at 5 kW started at `1e-9`
-    /// (`1e-8`: 14), against 110 for the d-q stage after st-ce.
+    /// (`1e-8`: 14), against 110 for the d-q stage after st-ce (a
+    /// development example; docs/performance.md).
     pub refine_mu_init: f64,
 }
 

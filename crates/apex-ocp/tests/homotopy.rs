@@ -131,11 +131,11 @@ fn a_stage_that_guesses_variables_starts_at_its_own_barrier_parameter() {
 
 #[test]
 fn a_converged_stage_is_refined_from_the_end_of_the_barrier_path() {
-    // the d-q model at ten times the spec's smoothing, solved to the full
+    // the d-q model at twenty times the spec's smoothing, solved to the full
     // tolerance, then at the spec's 500 W from it
     let car = Car::default();
     let mut wide = car.clone();
-    wide.numerics.smoothing_w *= 10.0;
+    wide.numerics.smoothing_w *= 20.0;
     let dq = |car: &Car| -> Arc<dyn apex_model::VehicleModel> {
         Arc::from(ModelChoice::parse("st-dq").unwrap().build(car).unwrap())
     };

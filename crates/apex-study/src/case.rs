@@ -68,8 +68,8 @@ impl ModelChoice {
     /// guess, then every model up to this one; the d-q model is solved
     /// first with wide smoothing ([`Stage::WideSmoothing`]). On the 28
     /// solves of the README's robustness table that continuation took the
-    /// homotopies from 2927 to 1884 iterations in all with the battery on
-    /// and from 2056 to 1776 off, every solve converging.
+    /// homotopies from 2927 to 1638 iterations in all with the battery on
+    /// and from 2056 to 1701 off, every solve converging.
     pub fn default_homotopy(self) -> Vec<Stage> {
         let mut stages = vec![Stage::Qss];
         stages.extend(
@@ -100,7 +100,7 @@ pub enum Stage {
     /// A full solve of one model.
     Model(ModelChoice),
     /// A single-track model with the one-way efficiencies smoothed over
-    /// [`WIDE_SMOOTHING_FACTOR`] times the car's `smoothing_w` (5 kW for
+    /// [`WIDE_SMOOTHING_FACTOR`] times the car's `smoothing_w` (10 kW for
     /// the reference car, spec section 3), solved to the full tolerance;
     /// the stage after it, the same model at the car's smoothing, starts
     /// from that solution at the end of the barrier path
@@ -108,15 +108,18 @@ pub enum Stage {
     /// `st-dq-wide`. Continuation on the smoothing: the sharp 500 W kinks
     /// make the d-q stage's Newton matrices slightly indefinite where a
     /// power flow crosses zero, and the inertia correction then damps every
-    /// flat direction (docs/performance.md); at 5 kW they do not, and from
-    /// that solution the 500 W problem is a few Newton steps away (Mugello:
-    /// 41 + 10 iterations against 110).
+    /// flat direction (docs/performance.md); with wide smoothing they do
+    /// not, and from that solution the 500 W problem is a few Newton steps
+    /// away (Mugello at 5 kW: 41 + 10 d-q iterations against 110).
     WideSmoothing(ModelChoice),
 }
 
 /// How much wider than the car's `smoothing_w` a
-/// [`Stage::WideSmoothing`] stage smooths the one-way efficiencies.
-pub const WIDE_SMOOTHING_FACTOR: f64 = 10.0;
+/// [`Stage::WideSmoothing`] stage smooths the one-way efficiencies. On the
+/// 28 solves of the README's robustness table (iterations in all, battery
+/// on / off): 10 (5 kW) 1884 / 1776, 20 (10 kW) 1638 / 1701, 40 (20 kW)
+/// 1646 / 1654; 20 is the narrower of the two best.
+pub const WIDE_SMOOTHING_FACTOR: f64 = 20.0;
 
 impl Stage {
     /// The name used in manifests (`qss`, `pm`, `st-ce`, `st-dq`,

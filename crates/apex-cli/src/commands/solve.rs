@@ -38,7 +38,7 @@ pub struct SolveArgs {
     #[arg(long)]
     vehicle: Option<PathBuf>,
     /// Homotopy stages, comma separated (default: qss and every model up to
-    /// --model, with st-dq-wide, the d-q model at ten times the smoothing,
+    /// --model, with st-dq-wide, the d-q model at twenty times the smoothing,
     /// before st-dq).
     #[arg(long, value_delimiter = ',')]
     homotopy: Option<Vec<String>>,
