@@ -101,9 +101,9 @@ pub enum Stage {
     Model(ModelChoice),
     /// A single-track model with the one-way efficiencies smoothed over
     /// [`WIDE_SMOOTHING_FACTOR`] times the car's `smoothing_w` (10 kW for
-    /// the reference car, spec section 3), solved to the full tolerance;
-    /// the stage after it, the same model at the car's smoothing, starts
-    /// from that solution at the end of the barrier path
+    /// the reference car, spec section 3). Followed by the same model at
+    /// the car's smoothing, it is solved to the full tolerance and that
+    /// stage starts from its solution at the end of the barrier path
     /// (`apex_ocp::HomotopyOptions::refine_mu_init`). Names `st-ce-wide`,
     /// `st-dq-wide`. Continuation on the smoothing: the sharp 500 W kinks
     /// make the d-q stage's Newton matrices slightly indefinite where a

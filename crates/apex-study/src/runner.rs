@@ -293,8 +293,11 @@ fn prepare(case: &Case) -> Result<Prepared, StudyError> {
             Stage::WideSmoothing(m) => {
                 let mut wide = car.clone();
                 wide.numerics.smoothing_w *= WIDE_SMOOTHING_FACTOR;
+                // Solved to the end only where the same model at the car's
+                // smoothing follows, the problem it is refined into.
+                let refined = case.homotopy.get(i + 1) == Some(&Stage::Model(*m));
                 stages.push(apex_ocp::Stage {
-                    converge: true,
+                    converge: refined,
                     ..apex_ocp::Stage::new(stage.name(), stage_model(*m, case.battery, &wide)?)
                 });
             }
