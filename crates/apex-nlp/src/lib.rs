@@ -37,7 +37,8 @@
 //!   `[W + Sigma + dw I, J^T; J, -dc I - D]` (eq. (13)); an unpivoted sparse
 //!   `L D L^T` (apex's own multifrontal factorisation by default, faer's as
 //!   the alternative: [`linsolve::FactorMode`]) with a fill-reducing
-//!   ordering and a symbolic analysis computed once per solve gives the
+//!   ordering and a symbolic analysis computed once per solve (or kept
+//!   from an earlier solve of the same pattern: [`AnalysisCache`]) gives the
 //!   inertia from the signs of `D` (and, where the multifrontal backend
 //!   pairs a constraint row with a variable in a static `2 x 2` pivot,
 //!   from the block's determinant: [`Settings::linsolve_pivot_pairs`]). Wrong inertia or
@@ -190,9 +191,10 @@ mod status;
 mod step;
 
 pub use error::{SettingsError, SolverError};
+pub use kkt::cache::AnalysisCache;
 pub use observe::{Control, IterRecord, NoObserver, Observer, Printer, ProblemInfo};
 pub use problem::{Dims, EvalError, Multipliers, Nlp};
 pub use settings::{MuStrategy, ScalingMethod, Settings};
 pub use solution::{CallStats, Solution, Statistics};
-pub use solver::{solve, solve_with_observer};
+pub use solver::{solve, solve_with_cache, solve_with_observer};
 pub use status::Status;

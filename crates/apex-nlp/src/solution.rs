@@ -38,6 +38,9 @@ pub struct Statistics {
     pub hessian: CallStats,
     /// Symbolic analysis of the KKT pattern (ordering, elimination tree), done once.
     pub symbolic: CallStats,
+    /// Whether the symbolic analysis was an earlier solve's
+    /// ([`crate::solve_with_cache`]; `symbolic` then timed only the lookup).
+    pub analysis_reused: bool,
     /// Numeric `L D L^T` factorisations (inertia-correction retries included).
     pub factorization: CallStats,
     /// Triangular solves (iterative-refinement steps included).

@@ -8,6 +8,7 @@ use std::time::Instant;
 use crate::error::SolverError;
 use crate::eval::Evaluator;
 use crate::kkt::Kkt;
+use crate::kkt::cache::AnalysisCache;
 use crate::kkt::inertia::PerturbParams;
 use crate::kkt::pd::Refinement;
 use crate::observe::{Control, IterRecord, NoObserver, Observer, Printer, ProblemInfo};
@@ -52,8 +53,30 @@ pub fn solve_with_observer(
     settings: &Settings,
     observer: &mut dyn Observer,
 ) -> Result<Solution, SolverError> {
+    solve_on_pool(nlp, settings, observer, None)
+}
+
+/// As [`solve_with_observer`], reusing the symbolic analysis kept in
+/// `cache` if the KKT matrix has its pattern, and keeping this solve's
+/// analysis there for the next (see [`AnalysisCache`]). The iterates are
+/// those of [`solve_with_observer`]: only the analysis's time is saved.
+pub fn solve_with_cache(
+    nlp: &dyn Nlp,
+    settings: &Settings,
+    observer: &mut dyn Observer,
+    cache: &mut AnalysisCache,
+) -> Result<Solution, SolverError> {
+    solve_on_pool(nlp, settings, observer, Some(cache))
+}
+
+fn solve_on_pool(
+    nlp: &dyn Nlp,
+    settings: &Settings,
+    observer: &mut dyn Observer,
+    cache: Option<&mut AnalysisCache>,
+) -> Result<Solution, SolverError> {
     if rayon::current_thread_index().is_some() {
-        solve_here(nlp, settings, observer)
+        solve_here(nlp, settings, observer, cache)
     } else {
         let done = AtomicBool::new(false);
         rayon::scope(|scope| {
@@ -64,7 +87,7 @@ pub fn solve_with_observer(
             // Set when the solve returns or unwinds: the scope waits for the
             // poller, which must not outlive a panic in a callback.
             let _done = SetOnDrop(&done);
-            solve_here(nlp, settings, observer)
+            solve_here(nlp, settings, observer, cache)
         })
     }
 }
@@ -121,6 +144,7 @@ fn solve_here(
     nlp: &dyn Nlp,
     settings: &Settings,
     observer: &mut dyn Observer,
+    mut cache: Option<&mut AnalysisCache>,
 ) -> Result<Solution, SolverError> {
     let _driving = Driving::enter();
     let start = Instant::now();
@@ -148,8 +172,10 @@ fn solve_here(
         &setup,
         settings.linsolve_mode,
         settings.linsolve_threads,
+        settings.linsolve_pivot_pairs,
         &mut jac0,
         &mut la,
+        cache.as_deref_mut(),
     )?;
     let mut fan = Fanout {
         printer: (settings.print_level > 0).then(|| Printer::stdout(settings.print_level)),
@@ -227,6 +253,9 @@ fn solve_here(
         }
     };
     ctx.observer.on_finish(&solution);
+    if let (Some(cache), Some(kept)) = (cache, ctx.kkt.into_kept()) {
+        cache.keep(kept);
+    }
     Ok(solution)
 }
 

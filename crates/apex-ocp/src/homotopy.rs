@@ -15,7 +15,10 @@
 //! with the same variables, starts at the end of the barrier path
 //! ([`HomotopyOptions::refine_mu_init`]): continuation on the smoothing of
 //! the one-way efficiencies (spec section 3), the d-q model first with a
-//! 10 kW smoothing, then with the spec's 500 W. The driver owns
+//! 10 kW smoothing, then with the spec's 500 W. Such a pair of stages has
+//! one KKT pattern, and the second reuses the first's symbolic analysis
+//! ([`apex_nlp::AnalysisCache`]: on Mugello the analysis of the
+//! 60 841-row matrix costs about a sixth of the last stage). The driver owns
 //! the loop the way argmin's executor does: every stage is timed, observed
 //! and reported the same way, and the first stage that does not converge
 //! stops the run with its status.
@@ -27,7 +30,7 @@ use crate::scheme::Scheme;
 use crate::trajectory::Trajectory;
 use crate::warm::Samples;
 use apex_model::VehicleModel;
-use apex_nlp::{Observer, Settings, Solution, Status};
+use apex_nlp::{AnalysisCache, Observer, Settings, Solution, Status};
 use serde::Serialize;
 use std::sync::Arc;
 use std::time::Instant;
@@ -229,6 +232,9 @@ pub fn solve_homotopy(
     let mut reports = prior;
     let mut samples = start;
     let mut previous: Option<(LapProblem, Solution)> = None;
+    // Stages on one set of variables whose models share their sparsity
+    // (a wide stage and its refinement) have the same KKT pattern.
+    let mut analysis = AnalysisCache::new();
     for (i, stage) in stages.iter().enumerate() {
         let clock = Instant::now();
         let mut problem = stage_problem(stage, mesh, options.scheme, &samples)?;
@@ -261,7 +267,7 @@ pub fn solve_homotopy(
             settings.warm_start_init_point = true;
         }
         observer.begin_stage(&stage.name, &problem);
-        let solution = apex_nlp::solve_with_observer(&problem, &settings, observer)
+        let solution = apex_nlp::solve_with_cache(&problem, &settings, observer, &mut analysis)
             .map_err(|e| OcpError::Solver(format!("stage {}: {e}", stage.name)))?;
         let trajectory = Trajectory::from_solution(&problem, &solution.x);
         let converged = solution.status.is_converged();

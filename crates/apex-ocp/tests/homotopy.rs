@@ -160,8 +160,10 @@ fn a_converged_stage_is_refined_from_the_end_of_the_barrier_path() {
         (wide_lap - lap_time).abs() < 1e-3 * lap_time,
         "{wide_lap} against {lap_time}"
     );
-    // and the 500 W problem is a few Newton steps from it
+    // and the 500 W problem is a few Newton steps from it, on the wide
+    // stage's symbolic analysis (the same KKT pattern)
     assert!(lap.stages[3].iterations <= 20, "{:?}", lap.stages[3]);
+    assert!(lap.solution.stats.analysis_reused);
     // the same lap as the climb without the wide stage, to a nearby local optimum
     let plain = solve_from_qss(
         &handling_mesh(),
@@ -169,6 +171,8 @@ fn a_converged_stage_is_refined_from_the_end_of_the_barrier_path() {
         &options,
     );
     let plain_lap = plain.lap_time().unwrap();
+    // (st-ce has fewer constraints than st-dq: a pattern of its own)
+    assert!(!plain.solution.stats.analysis_reused);
     assert!(
         (plain_lap - lap_time).abs() < 1e-5 * lap_time,
         "{plain_lap} against {lap_time}"

@@ -83,11 +83,13 @@
 //! occasionally a larger `dw` than strictly needed; the benefit is a pure
 //! Rust, allocation-free, reusable-symbolic factorisation.
 
+pub(crate) mod cache;
 pub(crate) mod inertia;
 pub(crate) mod pd;
 
 use std::time::Instant;
 
+use self::cache::{AnalysisCache, Kept, Key};
 use crate::error::SolverError;
 use crate::linsolve::{Backend, FactorError, FactorMode, Inertia, LdlSolver};
 use crate::setup::{NONE, RowKind, Setup};
@@ -120,6 +122,10 @@ pub(crate) struct Kkt {
     /// Constraint rows eliminated in a `2 x 2` pivot with one of their
     /// variables (empty: none), which need no static regularisation.
     paired_rows: Vec<bool>,
+    /// What the analysis was computed for and the value slot of every
+    /// entry, to hand the analysis on ([`Kkt::into_kept`]); `None` when
+    /// no cache was given or the analysis depends on values (pairs).
+    key: Option<(Key, Vec<usize>)>,
 }
 
 /// Pairs constraint rows with variables for `2 x 2` pivots
@@ -234,12 +240,20 @@ impl Kkt {
     /// pivot pairs ([`choose_pairs`]) and takes them when they cost at most
     /// 10 % more predicted work. It calls `jac0` only if it tries pairs
     /// (very sparse factors), so the other solves skip that evaluation.
+    /// `offer_pairs: false` means that `jac0` returns `None`.
+    ///
+    /// With `cache`, the analysis kept there is reused if it was computed
+    /// for the same pattern and settings, and this one is made ready to be
+    /// kept ([`Kkt::into_kept`]) unless it took its pairs from values.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         setup: &Setup,
         mode: FactorMode,
         threads: usize,
+        offer_pairs: bool,
         jac0: &mut dyn FnMut() -> Option<Vec<f64>>,
         stats: &mut Statistics,
+        cache: Option<&mut AnalysisCache>,
     ) -> Result<Self, SolverError> {
         let n = setup.free.len();
         let m = setup.m;
@@ -266,18 +280,35 @@ impl Kkt {
             }
         }
         let t = Instant::now();
+        let key = Key {
+            dim,
+            entries,
+            mode,
+            threads,
+            offer_pairs,
+        };
         let mut partner = Vec::new();
+        let mut pairs_tried = false;
         // the symbolic timer leaves out the evaluation of `jac0`
         let mut evaluating = std::time::Duration::ZERO;
-        let mut pairs = || {
-            let te = Instant::now();
-            let jac = jac0();
-            evaluating = te.elapsed();
-            partner = jac.map(|j| choose_pairs(setup, n, &j)).unwrap_or_default();
-            partner.clone()
+        let keeps = cache.is_some();
+        let reused = cache.and_then(|c| c.take(&key));
+        stats.analysis_reused = reused.is_some();
+        let (ldl, slot) = match reused {
+            Some(kept) => (kept.ldl, kept.slot),
+            None => {
+                let mut pairs = || {
+                    pairs_tried = true;
+                    let te = Instant::now();
+                    let jac = jac0();
+                    evaluating = te.elapsed();
+                    partner = jac.map(|j| choose_pairs(setup, n, &j)).unwrap_or_default();
+                    partner.clone()
+                };
+                Backend::new(dim, &key.entries, mode, threads, &mut pairs)
+                    .map_err(|e| SolverError::LinearSolver(e.to_string()))?
+            }
         };
-        let (ldl, slot) = Backend::new(dim, &entries, mode, threads, &mut pairs)
-            .map_err(|e| SolverError::LinearSolver(e.to_string()))?;
         let paired_rows = if ldl.is_paired() {
             partner[n..].iter().map(|&q| q != NONE).collect()
         } else {
@@ -302,6 +333,24 @@ impl Kkt {
             paired_rows,
             nnz,
             ldl,
+            key: (keeps && !(pairs_tried && offer_pairs)).then_some((key, slot)),
+        })
+    }
+
+    /// A sequential factorisation without pairs or cache (unit tests).
+    #[cfg(test)]
+    pub(crate) fn sequential(setup: &Setup, stats: &mut Statistics) -> Self {
+        Self::new(setup, FactorMode::Auto, 1, false, &mut || None, stats, None).expect("kkt")
+    }
+
+    /// The analysis, for a later solve of the same pattern (`None` if it
+    /// cannot be reused: see [`AnalysisCache`]).
+    pub fn into_kept(self) -> Option<Kept> {
+        let (key, slot) = self.key?;
+        Some(Kept {
+            key,
+            ldl: self.ldl,
+            slot,
         })
     }
 
@@ -435,7 +484,7 @@ mod tests {
     fn products_match_dense_reference_with_dropped_entries() {
         let s = setup();
         let mut stats = Statistics::default();
-        let kkt = Kkt::new(&s, FactorMode::Auto, 1, &mut || None, &mut stats).expect("kkt");
+        let kkt = Kkt::sequential(&s, &mut stats);
         assert!(kkt.jac.runs.len() > 1 && kkt.hess.runs.len() > 1);
         let hess: Vec<f64> = (0..s.hess_rows.len()).map(|k| 0.5 + k as f64).collect();
         let jac: Vec<f64> = (0..s.jac_rows.len())

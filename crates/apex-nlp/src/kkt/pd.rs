@@ -413,7 +413,6 @@ impl PdSystem {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linsolve::FactorMode;
     use crate::setup::{RowKind, Setup};
 
     /// A tiny problem: n = 3 free variables, m = 2 rows (one equality, one
@@ -459,7 +458,7 @@ mod tests {
     fn full_system_residual_is_small_and_inertia_right() {
         let (setup, lay) = fixture();
         let mut stats = Statistics::default();
-        let mut kkt = Kkt::new(&setup, FactorMode::Auto, 1, &mut || None, &mut stats).expect("kkt");
+        let mut kkt = Kkt::sequential(&setup, &mut stats);
         let hess = [2.0, 0.5, -0.3, 1.5];
         let jac = [1.0, 2.0, -1.0, 0.7];
         let it = Iterate {
@@ -508,7 +507,7 @@ mod tests {
     fn negative_curvature_gives_wrong_inertia() {
         let (setup, lay) = fixture();
         let mut stats = Statistics::default();
-        let mut kkt = Kkt::new(&setup, FactorMode::Auto, 1, &mut || None, &mut stats).expect("kkt");
+        let mut kkt = Kkt::sequential(&setup, &mut stats);
         // Strongly negative curvature in x0 and x2; x0 is barely bounded.
         let hess = [-50.0, 0.0, 0.0, -50.0];
         let jac = [1.0, 2.0, -1.0, 0.7];

@@ -1,0 +1,76 @@
+//! The symbolic analysis of the KKT matrix kept from one solve to the next.
+
+use crate::linsolve::{Backend, FactorMode};
+
+/// What a solve leaves for a later solve whose KKT matrix has the same
+/// pattern: its symbolic analysis (ordering, assembly tree, factor
+/// buffers).
+///
+/// The analysis depends only on the pattern of `K` (the free variables, the
+/// structures of the Jacobian and the Hessian, which rows are
+/// inequalities) and on the factorisation settings, so a sequence of solves
+/// of one structure with different values (a continuation, the stages of
+/// a homotopy on one set of variables) needs it once. On the lap-time KKT
+/// matrix of Mugello (n = 60 841) it costs about as much as ten
+/// factorisations. A later solve reuses it only if the pattern is the same
+/// entry for entry and the settings agree, and then it is the analysis the
+/// solve would have computed (the same ordering and supernodes, the same
+/// arithmetic, the same iterates); otherwise it analyses its own matrix and
+/// replaces the kept one. Analyses whose `2 x 2` pivot pairs were chosen
+/// from the starting point's Jacobian values
+/// ([`crate::Settings::linsolve_pivot_pairs`]) are not kept: they depend on
+/// more than the pattern.
+///
+/// Use with [`crate::solve_with_cache`].
+#[derive(Debug, Default)]
+pub struct AnalysisCache {
+    kept: Option<Kept>,
+    hits: usize,
+}
+
+/// A kept analysis and what it was computed for.
+#[derive(Debug)]
+pub(crate) struct Kept {
+    pub key: Key,
+    pub ldl: Backend,
+    pub slot: Vec<usize>,
+}
+
+/// What the symbolic analysis depends on.
+#[derive(Debug, PartialEq, Eq)]
+pub(crate) struct Key {
+    pub dim: usize,
+    pub entries: Vec<(usize, usize)>,
+    pub mode: FactorMode,
+    pub threads: usize,
+    pub offer_pairs: bool,
+}
+
+impl AnalysisCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// How many solves so far reused a kept analysis.
+    pub fn hits(&self) -> usize {
+        self.hits
+    }
+
+    /// Whether an analysis is kept.
+    pub fn is_empty(&self) -> bool {
+        self.kept.is_none()
+    }
+
+    /// The kept analysis, if it was computed for `key` (counted as a hit);
+    /// a kept analysis of another key is dropped.
+    pub(crate) fn take(&mut self, key: &Key) -> Option<Kept> {
+        let kept = self.kept.take().filter(|k| k.key == *key)?;
+        self.hits += 1;
+        Some(kept)
+    }
+
+    pub(crate) fn keep(&mut self, kept: Kept) {
+        self.kept = Some(kept);
+    }
+}
