@@ -12,6 +12,24 @@
 use crate::dims::ModelDims;
 use crate::error::OcpError;
 use apex_model::{RoadPoint, VehicleModel};
+use rayon::prelude::*;
+
+/// Nonzeros seen so far, and at how many finite points.
+struct Union {
+    good: usize,
+    jac: Vec<bool>,
+    hess: Vec<bool>,
+}
+
+impl Union {
+    fn new(jac: usize, hess: usize) -> Self {
+        Self {
+            good: 0,
+            jac: vec![false; jac],
+            hess: vec![false; hess],
+        }
+    }
+}
 
 /// Entries of a model's derivative blocks that can be nonzero.
 #[derive(Clone, Debug)]
@@ -78,40 +96,64 @@ impl ModelPattern {
         const SAMPLES: usize = 8;
         let d = ModelDims::of(model);
         let mut rng = Rng::new(0x0A9E_C5EE);
-        let mut jac_nz = vec![false; d.ny * d.nz];
-        let mut hess_nz = vec![false; d.nz * d.nz];
-        let (mut y, mut jac, mut hess) = (
-            vec![0.0; d.ny],
-            vec![0.0; d.ny * d.nz],
-            vec![0.0; d.nz * d.nz],
-        );
-        let mut w = vec![0.0; d.ny];
-        let mut z = vec![0.0; d.nz];
-        let mut good = 0;
+        // The points and weights are drawn in order, the evaluations run in
+        // parallel: the union does not depend on the order.
         let total = SAMPLES + representative.len();
+        let mut points = Vec::with_capacity(total);
         for i in 0..total {
             let road = roads[i % roads.len()];
+            let mut z = vec![0.0; d.nz];
             if i < SAMPLES {
                 sample_point(model, &road, &mut rng, &mut z);
             } else {
                 z.copy_from_slice(&representative[i - SAMPLES]);
             }
-            model.eval_jacobian(&z, &road, &mut y, &mut jac);
-            for wi in w.iter_mut() {
-                *wi = 0.5 + rng.uniform();
-            }
-            model.eval_hessian(&z, &road, &w, &mut hess);
-            if !(y.iter().chain(&jac).chain(&hess).all(|v| v.is_finite())) {
-                continue;
-            }
-            good += 1;
-            for (f, v) in jac_nz.iter_mut().zip(&jac) {
-                *f |= *v != 0.0;
-            }
-            for (f, v) in hess_nz.iter_mut().zip(&hess) {
-                *f |= *v != 0.0;
-            }
+            let w: Vec<f64> = (0..d.ny).map(|_| 0.5 + rng.uniform()).collect();
+            points.push((road, z, w));
         }
+        let union = |mut a: Union, b: Union| {
+            a.good += b.good;
+            for (f, g) in a.jac.iter_mut().zip(&b.jac) {
+                *f |= *g;
+            }
+            for (f, g) in a.hess.iter_mut().zip(&b.hess) {
+                *f |= *g;
+            }
+            a
+        };
+        let empty = || Union::new(d.ny * d.nz, d.nz * d.nz);
+        let Union {
+            good,
+            jac: jac_nz,
+            hess: hess_nz,
+        } = points
+            .par_iter()
+            .fold(
+                || {
+                    (
+                        empty(),
+                        vec![0.0; d.ny],
+                        vec![0.0; d.ny * d.nz],
+                        vec![0.0; d.nz * d.nz],
+                    )
+                },
+                |(mut acc, mut y, mut jac, mut hess), (road, z, w)| {
+                    model.eval_jacobian(z, road, &mut y, &mut jac);
+                    model.eval_hessian(z, road, w, &mut hess);
+                    if y.iter().chain(&jac).chain(&hess).all(|v| v.is_finite()) {
+                        acc.good += 1;
+                        for (f, v) in acc.jac.iter_mut().zip(&jac) {
+                            *f |= *v != 0.0;
+                        }
+                        for (f, v) in acc.hess.iter_mut().zip(&hess) {
+                            *f |= *v != 0.0;
+                        }
+                    }
+                    (acc, y, jac, hess)
+                },
+            )
+            .map(|(acc, ..)| acc)
+            .reduce(empty, union);
         if good < 3 {
             return Err(OcpError::Model(format!(
                 "model '{}' gives non-finite derivatives at {} of {total} sample points; \

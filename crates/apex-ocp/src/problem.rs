@@ -25,7 +25,7 @@ use crate::dims::ModelDims;
 use crate::error::OcpError;
 use crate::mesh::Mesh;
 use crate::pattern::ModelPattern;
-use crate::scheme::{BlockKind, Scheme, Tables};
+use crate::scheme::{Block, BlockKind, Scheme, Tables};
 use apex_model::{RoadPoint, VehicleModel};
 use apex_nlp::{Dims, EvalError, Multipliers, Nlp};
 use rayon::prelude::*;
@@ -209,6 +209,12 @@ impl RowNumbering {
     }
 }
 
+/// Position of entry `e` of point `p` in a per-point derivative buffer of
+/// `nnz` entries per point.
+fn src_index(p: usize, e: usize, nnz: usize) -> u32 {
+    u32::try_from(p * nnz + e).expect("derivative buffer fits u32 indices")
+}
+
 /// The minimum-lap-time problem as an [`Nlp`].
 pub struct LapProblem {
     model: Arc<dyn VehicleModel>,
@@ -264,7 +270,7 @@ impl std::fmt::Debug for LapProblem {
 }
 
 /// Fills a model point `z` at arc length `s` (used for the starting point).
-pub type GuessFn<'a> = dyn Fn(f64, &RoadPoint, &mut [f64]) + 'a;
+pub type GuessFn<'a> = dyn Fn(f64, &RoadPoint, &mut [f64]) + Sync + 'a;
 
 impl LapProblem {
     /// Collocates `model` on `mesh` with `scheme`, starting from `guess`.
@@ -314,20 +320,28 @@ impl LapProblem {
         let mut x_lower = vec![f64::NEG_INFINITY; n];
         let mut x_upper = vec![f64::INFINITY; n];
         let mut x0 = vec![0.0; n];
-        let mut z = vec![0.0; d.nz];
+        let block_s = |block: &Block| match block.kind {
+            BlockKind::NodeStates | BlockKind::NodeControls => mesh.s(block.index),
+            BlockKind::MidStates | BlockKind::MidControls => {
+                mesh.s(block.index) + 0.5 * mesh.step(block.index)
+            }
+        };
+        // The guess is a function of the place alone: evaluated side by side.
+        let guesses: Vec<Vec<f64>> = tables
+            .blocks
+            .par_iter()
+            .map(|block| {
+                let mut z = vec![0.0; d.nz];
+                guess(block_s(block), &block.road, &mut z);
+                z
+            })
+            .collect();
         let mut lo = vec![0.0; d.nx];
         let mut hi = vec![0.0; d.nx];
         let initial = model.initial_conditions();
         let mut representative = Vec::new();
-        for (b, block) in tables.blocks.iter().enumerate() {
-            let s = match block.kind {
-                BlockKind::NodeStates | BlockKind::NodeControls => mesh.s(block.index),
-                BlockKind::MidStates | BlockKind::MidControls => {
-                    mesh.s(block.index) + 0.5 * mesh.step(block.index)
-                }
-            };
-            z.fill(0.0);
-            guess(s, &block.road, &mut z);
+        for (b, (block, z)) in tables.blocks.iter().zip(&guesses).enumerate() {
+            let s = block_s(block);
             match block.kind {
                 BlockKind::NodeStates | BlockKind::MidStates => {
                     for (i, v) in states.iter().enumerate() {
@@ -359,7 +373,7 @@ impl LapProblem {
                         x0[j] = z[si].clamp(lo[si], hi[si]) / sc;
                     }
                     if block.kind == BlockKind::NodeStates {
-                        representative.push(z.clone());
+                        representative.push(z.to_vec());
                     }
                 }
                 BlockKind::NodeControls | BlockKind::MidControls => {
@@ -490,10 +504,6 @@ impl LapProblem {
     /// row for the Jacobian, point by point for the Hessian).
     fn build_structure(&mut self) {
         let d = self.d;
-        let np = self.n_points();
-        let n = self.tables.n_vars;
-        let nnz_j = self.pattern.jacobian.len();
-        let nnz_h = self.pattern.hessian.len();
         self.jac_dense = self
             .pattern
             .jacobian
@@ -511,18 +521,44 @@ impl LapProblem {
         for (e, &(r, c)) in self.pattern.jacobian.iter().enumerate() {
             jac_by_row[r].push((c, e));
         }
-        let src = |p: usize, e: usize, nnz: usize| -> u32 {
-            u32::try_from(p * nnz + e).expect("derivative buffer fits u32 indices")
-        };
+        // The three structures are independent: built side by side (the
+        // same tables as one after the other).
+        let this = &*self;
+        let (jac, (grad_gather, hess)) = rayon::join(
+            || this.jacobian_structure(&jac_by_row),
+            || {
+                rayon::join(
+                    || this.gradient_gather(&jac_by_row),
+                    || this.hessian_structure(),
+                )
+            },
+        );
+        (self.jac_gather, self.jac_rows, self.jac_cols) = jac;
+        self.grad_gather = grad_gather;
+        (self.hess_gather, self.hess_rows, self.hess_cols) = hess;
+    }
 
-        // Jacobian: every entry of row r is created while row r is built,
-        // so a per-row marker over the variables replaces a map.
-        // Upper bounds of the term counts (a point component has at most
-        // two terms), so that the large lists grow without reallocation.
-        let most_terms = (0..np * d.nz)
+    /// Upper bound of the terms of one point component (at most two).
+    fn most_terms(&self) -> usize {
+        (0..self.n_points() * self.d.nz)
             .map(|k| self.zmap_start[k + 1] - self.zmap_start[k])
             .max()
-            .unwrap_or(1);
+            .unwrap_or(1)
+    }
+
+    /// The Jacobian's gather table, rows and columns.
+    fn jacobian_structure(
+        &self,
+        jac_by_row: &[Vec<(usize, usize)>],
+    ) -> (Gather, Vec<usize>, Vec<usize>) {
+        let d = self.d;
+        let n = self.tables.n_vars;
+        let nnz_j = self.pattern.jacobian.len();
+        // Every entry of row r is created while row r is built, so a
+        // per-row marker over the variables replaces a map. Upper bounds of
+        // the term counts, so that the large lists grow without
+        // reallocation.
+        let most_terms = self.most_terms();
         let jac_terms: usize = self
             .rows
             .iter()
@@ -554,7 +590,7 @@ impl LapProblem {
                                 let idx = rn.entry(r, var);
                                 jac_point.push((
                                     idx,
-                                    src(p, e, nnz_j),
+                                    src_index(p, e, nnz_j),
                                     beta * a / self.state_scale[state],
                                 ));
                             }
@@ -565,33 +601,49 @@ impl LapProblem {
                     for &(zc, e) in &jac_by_row[d.nx + j] {
                         for &(var, a) in self.zterms(point, zc) {
                             let idx = rn.entry(r, var);
-                            jac_point.push((idx, src(point, e, nnz_j), a / self.path_scale[j]));
+                            jac_point.push((
+                                idx,
+                                src_index(point, e, nnz_j),
+                                a / self.path_scale[j],
+                            ));
                         }
                     }
                 }
             }
             rn.end_row();
         }
-        self.jac_gather = Gather::build(rn.rows.len(), &jac_linear, &jac_point);
-        self.jac_rows = rn.rows;
-        self.jac_cols = rn.cols;
-        self.jac_rows.shrink_to_fit();
-        self.jac_cols.shrink_to_fit();
+        let gather = Gather::build(rn.rows.len(), &jac_linear, &jac_point);
+        let (mut rows, mut cols) = (rn.rows, rn.cols);
+        rows.shrink_to_fit();
+        cols.shrink_to_fit();
+        (gather, rows, cols)
+    }
 
+    /// The objective gradient's gather table.
+    fn gradient_gather(&self, jac_by_row: &[Vec<(usize, usize)>]) -> Gather {
+        let d = self.d;
+        let nnz_j = self.pattern.jacobian.len();
         let mut grad_point = Vec::new();
-        for p in 0..np {
+        for p in 0..self.n_points() {
             for row in [d.time, d.cost_row()] {
                 for &(zc, e) in &jac_by_row[row] {
                     for &(var, a) in self.zterms(p, zc) {
-                        grad_point.push((var, src(p, e, nnz_j), self.gamma[p] * a));
+                        grad_point.push((var, src_index(p, e, nnz_j), self.gamma[p] * a));
                     }
                 }
             }
         }
-        self.grad_gather = Gather::build(n, &[], &grad_point);
+        Gather::build(self.tables.n_vars, &[], &grad_point)
+    }
 
-        // Hessian: entries of the lower triangle, keyed by row, each row a
-        // short list (a few dozen columns at most).
+    /// The Hessian's gather table, rows and columns: entries of the lower
+    /// triangle, keyed by row, each row a short list (a few dozen columns
+    /// at most).
+    fn hessian_structure(&self) -> (Gather, Vec<usize>, Vec<usize>) {
+        let n = self.tables.n_vars;
+        let np = self.n_points();
+        let nnz_h = self.pattern.hessian.len();
+        let most_terms = self.most_terms();
         let mut by_row: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
         let (mut rows, mut cols) = (Vec::new(), Vec::new());
         let hess_terms = np * nnz_h * most_terms * most_terms;
@@ -614,17 +666,16 @@ impl LapProblem {
                                     rows.len() - 1
                                 }
                             };
-                            hess_point.push((idx, src(p, e, nnz_h), ca * cb));
+                            hess_point.push((idx, src_index(p, e, nnz_h), ca * cb));
                         }
                     }
                 }
             }
         }
-        self.hess_gather = Gather::build(rows.len(), &[], &hess_point);
-        self.hess_rows = rows;
-        self.hess_cols = cols;
-        self.hess_rows.shrink_to_fit();
-        self.hess_cols.shrink_to_fit();
+        let gather = Gather::build(rows.len(), &[], &hess_point);
+        rows.shrink_to_fit();
+        cols.shrink_to_fit();
+        (gather, rows, cols)
     }
 
     /// The model being collocated.
