@@ -245,17 +245,19 @@ pub fn solve_homotopy(
         if let (false, false, Some(tol)) = (last, stage.converge, options.intermediate_tol) {
             settings.tol = settings.tol.max(tol);
         }
-        let carried = match &previous {
-            Some((prev_problem, prev_solution)) => {
-                Some(prev_problem.named_multipliers(&apex_nlp::Multipliers {
+        let warm = match (&previous, options.carry_multipliers) {
+            (_, false) => None,
+            (Some((prev_problem, prev_solution)), true) => Some(problem.multipliers_from(
+                prev_problem,
+                &apex_nlp::Multipliers {
                     lambda: prev_solution.lambda.clone(),
                     z_lower: prev_solution.z_lower.clone(),
                     z_upper: prev_solution.z_upper.clone(),
-                }))
-            }
-            None => start_multipliers.cloned(),
+                },
+            )),
+            (None, true) => start_multipliers.map(|named| problem.warm_multipliers(named)),
         };
-        if let Some(named) = carried.filter(|_| options.carry_multipliers) {
+        if let Some(warm) = warm {
             settings.mu_init = if guessed {
                 options.warm_mu_init_guessed
             } else if refine {
@@ -263,7 +265,7 @@ pub fn solve_homotopy(
             } else {
                 options.warm_mu_init
             };
-            problem.set_warm_start(Some(problem.warm_multipliers(&named)));
+            problem.set_warm_start(Some(warm));
             settings.warm_start_init_point = true;
         }
         observer.begin_stage(&stage.name, &problem);

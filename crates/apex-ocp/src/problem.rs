@@ -781,6 +781,27 @@ impl LapProblem {
         NamedMultipliers { rows, bounds }
     }
 
+    /// Multipliers for this problem from the solver's multipliers `m` of
+    /// `other`: [`LapProblem::warm_multipliers`] of its
+    /// [`LapProblem::named_multipliers`], copied as they are when both
+    /// problems have the same rows and variables under the same names
+    /// (e.g. one model at two smoothing widths), which gives the same
+    /// vectors without building the maps.
+    pub fn multipliers_from(&self, other: &LapProblem, m: &Multipliers) -> Multipliers {
+        let names = |p: &LapProblem| -> (Vec<&'static str>, Vec<&'static str>) {
+            (
+                p.model.states().iter().map(|v| v.name).collect(),
+                p.model.path_constraints().iter().map(|c| c.name).collect(),
+            )
+        };
+        if self.rows == other.rows && self.var_keys == other.var_keys && names(self) == names(other)
+        {
+            m.clone()
+        } else {
+            self.warm_multipliers(&other.named_multipliers(m))
+        }
+    }
+
     /// Multipliers for this problem from those of another one: entries whose
     /// row or variable exists in both are carried over, the rest start at 0.
     pub fn warm_multipliers(&self, named: &NamedMultipliers) -> Multipliers {
