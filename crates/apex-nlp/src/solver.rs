@@ -7,10 +7,10 @@ use std::time::Instant;
 
 use crate::error::SolverError;
 use crate::eval::Evaluator;
-use crate::kkt::Kkt;
 use crate::kkt::cache::AnalysisCache;
 use crate::kkt::inertia::PerturbParams;
 use crate::kkt::pd::Refinement;
+use crate::kkt::{FactorSettings, Kkt};
 use crate::observe::{Control, IterRecord, NoObserver, Observer, Printer, ProblemInfo};
 use crate::phase::{self, Context, End, Phase, unscaled_violation};
 use crate::problem::{Multipliers, Nlp};
@@ -170,9 +170,11 @@ fn solve_here(
     };
     let kkt = Kkt::new(
         &setup,
-        settings.linsolve_mode,
-        settings.linsolve_threads,
-        settings.linsolve_pivot_pairs,
+        FactorSettings {
+            mode: settings.linsolve_mode,
+            threads: settings.linsolve_threads,
+            offer_pairs: settings.linsolve_pivot_pairs,
+        },
         &mut jac0,
         &mut la,
         cache.as_deref_mut(),

@@ -1,6 +1,7 @@
 //! The symbolic analysis of the KKT matrix kept from one solve to the next.
 
-use crate::linsolve::{Backend, FactorMode};
+use super::FactorSettings;
+use crate::linsolve::Backend;
 
 /// What a solve leaves for a later solve whose KKT matrix has the same
 /// pattern: its symbolic analysis (ordering, assembly tree, factor
@@ -41,9 +42,7 @@ pub(crate) struct Kept {
 pub(crate) struct Key {
     pub dim: usize,
     pub entries: Vec<(usize, usize)>,
-    pub mode: FactorMode,
-    pub threads: usize,
-    pub offer_pairs: bool,
+    pub factor: FactorSettings,
 }
 
 impl AnalysisCache {

@@ -101,6 +101,15 @@ use crate::solution::Statistics;
 /// measured no gain).
 const PARALLEL_PRODUCT_ENTRIES: usize = 200_000;
 
+/// How `K` is factorised ([`crate::Settings`]' `linsolve_mode`,
+/// `linsolve_threads`, `linsolve_pivot_pairs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct FactorSettings {
+    pub mode: FactorMode,
+    pub threads: usize,
+    pub offer_pairs: bool,
+}
+
 /// The augmented matrix `K`: its pattern, where each Hessian/Jacobian entry
 /// goes, and the factorisation.
 pub(crate) struct Kkt {
@@ -233,24 +242,22 @@ impl Block {
 }
 
 impl Kkt {
-    /// Builds the pattern of `K` and runs the symbolic analysis (once per solve).
+    /// Builds the pattern of `K` and runs the symbolic analysis (once per
+    /// solve, or not at all when `cache` has it).
     ///
     /// With `jac0` (the Jacobian values at the starting point, structure
     /// order; `None`: no pairs) the multifrontal backend is offered `2 x 2`
     /// pivot pairs ([`choose_pairs`]) and takes them when they cost at most
     /// 10 % more predicted work. It calls `jac0` only if it tries pairs
     /// (very sparse factors), so the other solves skip that evaluation.
-    /// `offer_pairs: false` means that `jac0` returns `None`.
+    /// `factor.offer_pairs == false` means that `jac0` returns `None`.
     ///
     /// With `cache`, the analysis kept there is reused if it was computed
     /// for the same pattern and settings, and this one is made ready to be
     /// kept ([`Kkt::into_kept`]) unless it took its pairs from values.
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         setup: &Setup,
-        mode: FactorMode,
-        threads: usize,
-        offer_pairs: bool,
+        factor: FactorSettings,
         jac0: &mut dyn FnMut() -> Option<Vec<f64>>,
         stats: &mut Statistics,
         cache: Option<&mut AnalysisCache>,
@@ -283,9 +290,7 @@ impl Kkt {
         let key = Key {
             dim,
             entries,
-            mode,
-            threads,
-            offer_pairs,
+            factor,
         };
         let mut partner = Vec::new();
         let mut pairs_tried = false;
@@ -305,7 +310,7 @@ impl Kkt {
                     partner = jac.map(|j| choose_pairs(setup, n, &j)).unwrap_or_default();
                     partner.clone()
                 };
-                Backend::new(dim, &key.entries, mode, threads, &mut pairs)
+                Backend::new(dim, &key.entries, factor.mode, factor.threads, &mut pairs)
                     .map_err(|e| SolverError::LinearSolver(e.to_string()))?
             }
         };
@@ -333,14 +338,19 @@ impl Kkt {
             paired_rows,
             nnz,
             ldl,
-            key: (keeps && !(pairs_tried && offer_pairs)).then_some((key, slot)),
+            key: (keeps && !(pairs_tried && factor.offer_pairs)).then_some((key, slot)),
         })
     }
 
     /// A sequential factorisation without pairs or cache (unit tests).
     #[cfg(test)]
     pub(crate) fn sequential(setup: &Setup, stats: &mut Statistics) -> Self {
-        Self::new(setup, FactorMode::Auto, 1, false, &mut || None, stats, None).expect("kkt")
+        let sequential = FactorSettings {
+            mode: FactorMode::Auto,
+            threads: 1,
+            offer_pairs: false,
+        };
+        Self::new(setup, sequential, &mut || None, stats, None).expect("kkt")
     }
 
     /// The analysis, for a later solve of the same pattern (`None` if it
