@@ -143,3 +143,32 @@ fn a_warm_start_on_the_same_problem_gives_the_point_back() {
         }
     }
 }
+
+/// Between problems of one layout (the same model type at other
+/// parameters) the multipliers are copied as they are: the same vectors as
+/// through the name maps.
+#[test]
+fn multipliers_of_one_layout_are_carried_as_through_the_names() {
+    let layout = |reg: f64| {
+        let model: Arc<dyn VehicleModel> = Arc::new(MockPointMass::new(reg));
+        LapProblem::new(
+            model,
+            wiggly_mesh(10),
+            Scheme::HermiteSimpson,
+            &|_s, _road, z| z[1] = 30.0,
+        )
+        .unwrap()
+    };
+    let (a, b) = (layout(1e-3), layout(2e-3));
+    let dims = a.dims();
+    let wave =
+        |len: usize, k: f64| -> Vec<f64> { (0..len).map(|i| (k * i as f64).sin()).collect() };
+    let m = apex_nlp::Multipliers {
+        lambda: wave(dims.m, 0.7),
+        z_lower: wave(dims.n, 0.3).iter().map(|v| v.abs()).collect(),
+        z_upper: wave(dims.n, 1.1).iter().map(|v| v.abs()).collect(),
+    };
+    let carried = b.multipliers_from(&a, &m);
+    assert_eq!(carried, b.warm_multipliers(&a.named_multipliers(&m)));
+    assert_eq!(carried, m);
+}
