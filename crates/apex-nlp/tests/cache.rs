@@ -97,3 +97,29 @@ fn an_analysis_with_pairs_chosen_from_values_is_not_kept() {
     assert_eq!(cache.hits(), 1);
     assert_same(&again, &solve(&p, &s).expect("setup"), "unpaired, reused");
 }
+
+/// A clone carries its own copy of the analysis: two solves on other
+/// threads each reuse it, with the iterates of a fresh solve.
+#[test]
+fn clones_of_a_cache_serve_solves_on_other_threads() {
+    let s = unpaired();
+    let p = Brachistochrone::new(400);
+    let fresh = solve(&p, &s).expect("setup");
+    let mut reference = AnalysisCache::new();
+    solve_with_cache(&p, &s, &mut NoObserver, &mut reference).expect("setup");
+    let (a, b) = std::thread::scope(|scope| {
+        let run = || {
+            let mut mine = reference.clone();
+            let sol = solve_with_cache(&p, &s, &mut NoObserver, &mut mine).expect("setup");
+            (sol, mine.hits())
+        };
+        let a = scope.spawn(run);
+        let b = scope.spawn(run);
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    for (sol, hits) in [a, b] {
+        assert_eq!(hits, 1);
+        assert!(sol.stats.analysis_reused);
+        assert_same(&sol, &fresh, "a clone's analysis");
+    }
+}

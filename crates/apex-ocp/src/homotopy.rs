@@ -157,6 +157,14 @@ pub struct HomotopyOptions {
     /// (`1e-8`: 14), against 110 for the d-q stage after st-ce (a
     /// development example; docs/performance.md).
     pub refine_mu_init: f64,
+    /// Symbolic analyses from an earlier homotopy (its
+    /// [`LapSolution::analysis`]) for the first stage to reuse if it has
+    /// their KKT pattern: an ensemble's members, started from their
+    /// reference case's solution on the same mesh, scheme and model, skip
+    /// that analysis. Copied, not consumed, so members on other threads
+    /// can share it (`None`: every stage analyses its own matrix or the
+    /// stage before's).
+    pub analysis: Option<Arc<AnalysisCache>>,
 }
 
 impl Default for HomotopyOptions {
@@ -169,6 +177,7 @@ impl Default for HomotopyOptions {
             carry_multipliers: true,
             intermediate_tol: Some(1e-3),
             refine_mu_init: 1e-9,
+            analysis: None,
         }
     }
 }
@@ -183,6 +192,9 @@ pub struct LapSolution {
     pub trajectory: Trajectory,
     /// Reports of every stage run, in order (the failing one last).
     pub stages: Vec<StageReport>,
+    /// The last stage's symbolic analysis, for another homotopy with its
+    /// pattern ([`HomotopyOptions::analysis`]).
+    pub analysis: AnalysisCache,
 }
 
 impl LapSolution {
@@ -234,7 +246,7 @@ pub fn solve_homotopy(
     let mut previous: Option<(LapProblem, Solution)> = None;
     // Stages on one set of variables whose models share their sparsity
     // (a wide stage and its refinement) have the same KKT pattern.
-    let mut analysis = AnalysisCache::new();
+    let mut analysis = options.analysis.as_deref().cloned().unwrap_or_default();
     for (i, stage) in stages.iter().enumerate() {
         let clock = Instant::now();
         let mut problem = stage_problem(stage, mesh, options.scheme, &samples)?;
@@ -291,6 +303,7 @@ pub fn solve_homotopy(
                 solution,
                 trajectory,
                 stages: reports,
+                analysis,
             });
         }
         samples = Samples::from_solution(&problem, &solution.x);

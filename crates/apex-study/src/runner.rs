@@ -13,11 +13,11 @@
 //! model from the reference's solution, and from its multipliers when the
 //! mesh, scheme and model agree.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use apex_model::{Car, Kinematics, PointMass, VehicleModel, qss_lap};
-use apex_nlp::Settings;
+use apex_nlp::{AnalysisCache, Settings};
 use apex_ocp::homotopy::{HomotopyOptions, StageReport, status_name};
 use apex_ocp::{Mesh, NamedMultipliers, Samples, Scheme, solve_homotopy};
 
@@ -55,6 +55,11 @@ struct Prepared {
 #[derive(Clone, Default)]
 pub struct ApexRunner {
     sinks: Option<Arc<dyn SinkFactory>>,
+    /// The last finished case's symbolic analysis of its final stage,
+    /// handed to warm-started cases (ensemble members), whose only stage
+    /// has that KKT pattern when mesh, scheme and model agree (the solver
+    /// checks): one analysis fewer per member, the same iterates.
+    analysis: Arc<Mutex<Option<Arc<AnalysisCache>>>>,
 }
 
 impl std::fmt::Debug for ApexRunner {
@@ -416,6 +421,7 @@ impl ApexRunner {
         let options = HomotopyOptions {
             scheme: prep.scheme,
             settings: prep.settings.clone(),
+            analysis: warm.and_then(|_| self.analysis.lock().ok()?.clone()),
             ..HomotopyOptions::default()
         };
         let mut sink_observer = self
@@ -439,7 +445,10 @@ impl ApexRunner {
         if let Some(mut o) = sink_observer {
             o.sink.finish();
         }
-        let lap = lap.map_err(|e| e.to_string())?;
+        let mut lap = lap.map_err(|e| e.to_string())?;
+        if let Ok(mut kept) = self.analysis.lock() {
+            *kept = Some(Arc::new(std::mem::take(&mut lap.analysis)));
+        }
         let solve_time_s = clock.elapsed().as_secs_f64();
         let final_status = lap.solution.status;
         let status = match final_status {

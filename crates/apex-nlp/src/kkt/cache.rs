@@ -23,6 +23,11 @@ use crate::linsolve::Backend;
 /// more than the pattern.
 ///
 /// Use with [`crate::solve_with_cache`].
+///
+/// A clone holds its own copy of the analysis (and of the factor's
+/// buffers), for solves on other threads: e.g. the members of an ensemble,
+/// which share the pattern of their reference case. (An analysis of
+/// faer's backend cannot be copied: its clone is empty.)
 #[derive(Debug, Default)]
 pub struct AnalysisCache {
     kept: Option<Kept>,
@@ -38,11 +43,24 @@ pub(crate) struct Kept {
 }
 
 /// What the symbolic analysis depends on.
-#[derive(Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct Key {
     pub dim: usize,
     pub entries: Vec<(usize, usize)>,
     pub factor: FactorSettings,
+}
+
+impl Clone for AnalysisCache {
+    fn clone(&self) -> Self {
+        let kept = self.kept.as_ref().and_then(|k| {
+            Some(Kept {
+                key: k.key.clone(),
+                ldl: k.ldl.try_clone()?,
+                slot: k.slot.clone(),
+            })
+        });
+        Self { kept, hits: 0 }
+    }
 }
 
 impl AnalysisCache {

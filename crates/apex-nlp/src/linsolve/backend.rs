@@ -71,6 +71,15 @@ impl Backend {
         }
     }
 
+    /// A copy with its own buffers (`None` for faer's backend, whose
+    /// symbolic factorisation cannot be copied).
+    pub fn try_clone(&self) -> Option<Self> {
+        match self {
+            Self::Faer(_) => None,
+            Self::Multifrontal(s) => Some(Self::Multifrontal(s.clone())),
+        }
+    }
+
     /// Whether the factorisation uses `2 x 2` pivot pairs (only the
     /// multifrontal backend takes them).
     pub fn is_paired(&self) -> bool {

@@ -86,6 +86,7 @@ use super::symbolic::{
 use super::{FactorError, Inertia, LdlSolver};
 
 /// Multifrontal `L D L^T` with a fixed pattern.
+#[derive(Clone)]
 pub struct Multifrontal {
     sym: Symbolic,
     /// Matrix values in slot order (permuted lower CSC).
@@ -131,7 +132,7 @@ struct Split {
 }
 
 /// Buffers of the second parallel task.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 struct Workspace {
     stack: Vec<f64>,
     front: Vec<f64>,
