@@ -446,7 +446,8 @@ impl ApexRunner {
             o.sink.finish();
         }
         let mut lap = lap.map_err(|e| e.to_string())?;
-        if let Ok(mut kept) = self.analysis.lock() {
+        // (an empty cache, e.g. of faer's backend, leaves the kept one)
+        if let (false, Ok(mut kept)) = (lap.analysis.is_empty(), self.analysis.lock()) {
             *kept = Some(Arc::new(std::mem::take(&mut lap.analysis)));
         }
         let solve_time_s = clock.elapsed().as_secs_f64();

@@ -12,8 +12,10 @@ use crate::linsolve::Backend;
 /// inequalities) and on the factorisation settings, so a sequence of solves
 /// of one structure with different values (a continuation, the stages of
 /// a homotopy on one set of variables) needs it once. On the lap-time KKT
-/// matrix of Mugello (n = 60 841) it costs about as much as ten
-/// factorisations. A later solve reuses it only if the pattern is the same
+/// matrix of Mugello (n = 60 841) it costs about as much as fifteen
+/// factorisations (`apex solve --track ../shared/tracks/Mugello.kappa.csv`
+/// with `print_level = 1`: the wide stage's `symbolic` 0.128 s against 33
+/// factorisations in 0.274 s). A later solve reuses it only if the pattern is the same
 /// entry for entry and the settings agree, and then it is the analysis the
 /// solve would have computed (the same ordering and supernodes, the same
 /// arithmetic, the same iterates); otherwise it analyses its own matrix and
