@@ -101,8 +101,11 @@ fn models(c: &mut Criterion) {
 }
 
 /// The single-track Hessian's blocks on their own (where the time goes):
-/// chassis in `Dual2SVec64<5>`, powertrain and battery in `<2>`,
-/// kinematics in `<4>`; and the chassis in `f64` for comparison.
+/// chassis in `HyperDual<5>`, powertrain and battery in `<2>`,
+/// kinematics in `<4>`; and the chassis in `f64` and in num-dual's
+/// `Dual2SVec64<5>` (the number type of the Hessian blocks before
+/// `apex_model::hyperdual`, the same derivatives bit for bit) for
+/// comparison.
 fn blocks(c: &mut Criterion) {
     use apex_model::ad::seed2;
     use apex_model::kinematics::time_per_metre;
@@ -112,6 +115,14 @@ fn blocks(c: &mut Criterion) {
     g.bench_function("chassis_dual2_5", |b| {
         b.iter(|| {
             let [u, v, om, de, pw] = seed2(black_box([30.0, 0.2, 0.3, 0.03, 40e3]));
+            black_box(p.chassis(u, v, om, de, pw))
+        })
+    });
+    g.bench_function("chassis_num_dual2_5", |b| {
+        b.iter(|| {
+            let x = black_box([30.0, 0.2, 0.3, 0.03, 40e3]);
+            let [u, v, om, de, pw]: [num_dual::Dual2SVec64<5>; 5] =
+                std::array::from_fn(|i| num_dual::Dual2SVec64::from_re(x[i]).derivative(i));
             black_box(p.chassis(u, v, om, de, pw))
         })
     });

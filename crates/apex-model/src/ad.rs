@@ -1,14 +1,16 @@
 //! Small tools for assembling exact derivatives from low-dimensional
-//! num-dual passes (static sizes, no heap allocation).
+//! forward-mode passes (static sizes, no heap allocation).
 //!
 //! A block of the model that depends on `K` quantities, each a linear
 //! combination of at most two entries of `z` ([`LocalMap`]), is evaluated
-//! with `DualSVec64<K>` / `Dual2SVec64<K>`; its gradient and Hessian are
-//! then scattered into the full `n_z` space by the chain rule, which for a
-//! linear map `l = M z` is exact: `grad_z = M^T grad_l`,
+//! with `DualSVec64<K>` (num-dual) / [`HyperDual<K>`]; its gradient and
+//! Hessian are then scattered into the full `n_z` space by the chain rule,
+//! which for a linear map `l = M z` is exact: `grad_z = M^T grad_l`,
 //! `H_z = M^T H_l M`.
 
 use num_dual::{Dual2SVec64, DualSVec64};
+
+use crate::hyperdual::HyperDual;
 
 /// `K` first-order duals seeded with the unit directions.
 #[inline]
@@ -21,15 +23,10 @@ pub fn seed1<const K: usize>(x: [f64; K]) -> [DualSVec64<K>; K] {
     })
 }
 
-/// `K` second-order duals seeded with the unit directions.
+/// `K` second-order numbers seeded with the unit directions.
 #[inline]
-pub fn seed2<const K: usize>(x: [f64; K]) -> [Dual2SVec64<K>; K] {
-    let mut i = 0;
-    x.map(|v| {
-        let d = Dual2SVec64::from_re(v).derivative(i);
-        i += 1;
-        d
-    })
+pub fn seed2<const K: usize>(x: [f64; K]) -> [HyperDual<K>; K] {
+    std::array::from_fn(|i| HyperDual::variable(x[i], i))
 }
 
 /// Gradient of a first-order dual.
@@ -41,18 +38,31 @@ pub fn grad1<const K: usize>(d: &DualSVec64<K>) -> [f64; K] {
     }
 }
 
-/// Gradient of a second-order dual.
+/// Gradient of a second-order number.
+#[inline(always)]
+pub fn grad2<const K: usize>(d: &HyperDual<K>) -> [f64; K] {
+    d.grad
+}
+
+/// Hessian of a second-order number (row-major `K x K`).
+#[inline(always)]
+pub fn hess2<const K: usize>(d: &HyperDual<K>) -> [[f64; K]; K] {
+    d.hess
+}
+
+/// Gradient of num-dual's second-order dual (the reference paths).
 #[inline]
-pub fn grad2<const K: usize>(d: &Dual2SVec64<K>) -> [f64; K] {
+pub fn dual2_gradient<const K: usize>(d: &Dual2SVec64<K>) -> [f64; K] {
     match &d.v1.0 {
         Some(m) => std::array::from_fn(|k| m[k]),
         None => [0.0; K],
     }
 }
 
-/// Hessian of a second-order dual (row-major `K x K`).
+/// Hessian of num-dual's second-order dual (row-major `K x K`; the
+/// reference paths).
 #[inline]
-pub fn hess2<const K: usize>(d: &Dual2SVec64<K>) -> [[f64; K]; K] {
+pub fn dual2_hessian<const K: usize>(d: &Dual2SVec64<K>) -> [[f64; K]; K] {
     match &d.v2.0 {
         Some(m) => std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)])),
         None => [[0.0; K]; K],

@@ -29,9 +29,11 @@
 //!
 //! # Design: generic physics, statically dispatched components, typetag descriptions
 //!
-//! Every equation is written once, generic over [`Scalar`] (`f64` or a
-//! statically sized num-dual number), and evaluated in `f64` for values,
-//! `DualSVec64` for Jacobians and `Dual2SVec64` for Hessians. Methods
+//! Every equation is written once, generic over [`Scalar`] (`f64`, a
+//! statically sized num-dual number, or apex's [`hyperdual::HyperDual`]),
+//! and evaluated in `f64` for values, num-dual's `DualSVec64` for
+//! Jacobians and `HyperDual` for Hessians (num-dual's `Dual2SVec64` in the
+//! reference paths that check them). Methods
 //! generic in the scalar make a trait non-object-safe, so (style guide,
 //! "Model traits", option 2):
 //!
@@ -52,8 +54,9 @@
 //! # Derivatives
 //!
 //! No output depends on the time state `t`, so it is left out of the AD.
-//! The point mass runs one `DualSVec64<5>` / `Dual2SVec64<5>` pass. The
-//! single track differentiates by blocks of 2 to 6 local variables and
+//! The point mass runs one `DualSVec64<5>` pass for its Jacobian and has a
+//! hand-written Hessian (checked against one `Dual2SVec64<5>` pass). The
+//! single track differentiates by blocks of 2 to 5 local variables and
 //! assembles with the product rule for `y = a t'` (see
 //! `single_track/derivatives.rs`); a one-pass reference over all 14 (11)
 //! variables is kept and tested equal.
@@ -83,6 +86,7 @@ pub mod bounds;
 pub mod components;
 pub mod error;
 pub mod factory;
+pub mod hyperdual;
 pub mod kinematics;
 pub mod params;
 pub mod point_mass;

@@ -25,7 +25,7 @@
 
 use num_dual::{Dual2SVec64, DualSVec64};
 
-use crate::ad::{grad1, hess2, symmetrize};
+use crate::ad::{dual2_hessian, grad1, symmetrize};
 use crate::bounds::*;
 use crate::components::TyreModel;
 use crate::error::ModelError;
@@ -170,7 +170,7 @@ impl PointMass {
         for r in 0..NY {
             sum += ys[r] * w[r];
         }
-        let h = hess2(&sum);
+        let h = dual2_hessian(&sum);
         hess[..NZ * NZ].fill(0.0);
         for i in 0..NV {
             hess[(i + 1) * NZ + 1..(i + 2) * NZ].copy_from_slice(&h[i]);

@@ -12,8 +12,9 @@
 //! | battery | `Q_b, P_b` | `i_b` |
 //!
 //! and the rest (`Omega`, `m u j`, `omega_delta`, `q`) are differentiated by
-//! hand. Each block is one num-dual pass in its own (static, 2 to 5) local
-//! variables, mapped to `z` by a linear [`LocalMap`]. The chassis input
+//! hand. Each block is one forward-mode pass in its own (static, 2 to 5) local
+//! variables (num-dual's `DualSVec64` for the Jacobian,
+//! [`HyperDual`] for the Hessian), mapped to `z` by a linear [`LocalMap`]. The chassis input
 //! `P_w` is an intermediate: its gradient enters the chassis map (chain
 //! rule, first order) and `dW/dP_w H(P_t)` is added in the powertrain's
 //! variables (second order). With
@@ -32,9 +33,11 @@
 
 use num_dual::{Dual2SVec64, DualSVec64};
 
+use crate::hyperdual::HyperDual;
+
 use super::SingleTrack;
 use super::layout::{MAX_NY, MAX_NZ};
-use crate::ad::{LocalMap, grad1, grad2, hess2, seed1, seed2, symmetrize};
+use crate::ad::{LocalMap, dual2_hessian, grad1, grad2, hess2, seed1, seed2, symmetrize};
 use crate::kinematics::{heading_per_metre, lateral_rate, time_per_metre};
 use crate::scalar::Scalar;
 use crate::vehicle::RoadPoint;
@@ -185,7 +188,7 @@ impl SingleTrack {
         let [cu, cv, com, cde, cpw] =
             seed2([z[l.u], z[l.v], z[l.om], z[l.de], tr.p_t.re + z[l.ph]]);
         let d = p.chassis(cu, cv, com, cde, cpw);
-        let rates: Dual2SVec64<5> = d.du * w[l.u] + d.dv * w[l.v] + d.dom * w[l.om];
+        let rates: HyperDual<5> = d.du * w[l.u] + d.dv * w[l.v] + d.dom * w[l.om];
         let cons = d.adh_f * w[l.c_adh_f] + d.adh_r * w[l.c_adh_r];
         a += rates.re;
         drv.add_gradient(&grad2(&rates), 1.0, &mut ga);
@@ -321,7 +324,7 @@ impl SingleTrack {
         for r in 0..ny {
             sum += ys[r] * w[r];
         }
-        let h = hess2(&sum);
+        let h = dual2_hessian(&sum);
         hess[..nz * nz].fill(0.0);
         for i in 0..NV {
             hess[(i + 1) * nz + 1..(i + 2) * nz].copy_from_slice(&h[i]);
