@@ -3,24 +3,20 @@
 //!
 //! A block of the model that depends on `K` quantities, each a linear
 //! combination of at most two entries of `z` ([`LocalMap`]), is evaluated
-//! with `DualSVec64<K>` (num-dual) / [`HyperDual<K>`]; its gradient and
+//! with [`Dual<K>`] / [`HyperDual<K>`]; its gradient and
 //! Hessian are then scattered into the full `n_z` space by the chain rule,
 //! which for a linear map `l = M z` is exact: `grad_z = M^T grad_l`,
 //! `H_z = M^T H_l M`.
 
 use num_dual::{Dual2SVec64, DualSVec64};
 
+use crate::dual::Dual;
 use crate::hyperdual::HyperDual;
 
-/// `K` first-order duals seeded with the unit directions.
+/// `K` first-order numbers seeded with the unit directions.
 #[inline]
-pub fn seed1<const K: usize>(x: [f64; K]) -> [DualSVec64<K>; K] {
-    let mut i = 0;
-    x.map(|v| {
-        let d = DualSVec64::from_re(v).derivative(i);
-        i += 1;
-        d
-    })
+pub fn seed1<const K: usize>(x: [f64; K]) -> [Dual<K>; K] {
+    std::array::from_fn(|i| Dual::variable(x[i], i))
 }
 
 /// `K` second-order numbers seeded with the unit directions.
@@ -29,9 +25,15 @@ pub fn seed2<const K: usize>(x: [f64; K]) -> [HyperDual<K>; K] {
     std::array::from_fn(|i| HyperDual::variable(x[i], i))
 }
 
-/// Gradient of a first-order dual.
+/// Gradient of a first-order number.
+#[inline(always)]
+pub fn grad1<const K: usize>(d: &Dual<K>) -> [f64; K] {
+    d.grad
+}
+
+/// Gradient of num-dual's first-order dual (the reference paths).
 #[inline]
-pub fn grad1<const K: usize>(d: &DualSVec64<K>) -> [f64; K] {
+pub fn dual1_gradient<const K: usize>(d: &DualSVec64<K>) -> [f64; K] {
     match &d.eps.0 {
         Some(m) => std::array::from_fn(|k| m[k]),
         None => [0.0; K],

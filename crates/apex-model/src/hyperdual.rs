@@ -17,9 +17,9 @@
 //! is not finite at the point (`sqrt` at zero) leaves a constant's
 //! derivatives zero instead of `0 * inf`.
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::{Add, Div, Mul, Sub};
 
-use crate::scalar::Scalar;
+use crate::scalar::{Scalar, impl_real_operand_ops};
 
 /// A value with its gradient and Hessian in `K` variables.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,30 +74,24 @@ impl<const K: usize> HyperDual<K> {
         r
     }
 
-    /// Every part times `s` (num-dual's `Mul<f64>`).
+    /// Applies `f` to every gradient and Hessian entry of a non-constant
+    /// number.
     #[inline(always)]
-    fn scaled(mut self, s: f64) -> Self {
-        self.re *= s;
+    fn map_derivatives(&mut self, f: impl Fn(f64) -> f64) {
         if !self.constant {
             for g in &mut self.grad {
-                *g *= s;
+                *g = f(*g);
             }
             for row in &mut self.hess {
                 for h in row {
-                    *h *= s;
+                    *h = f(*h);
                 }
             }
         }
-        self
     }
 }
 
-impl<const K: usize> From<f64> for HyperDual<K> {
-    #[inline(always)]
-    fn from(re: f64) -> Self {
-        Self::constant(re)
-    }
-}
+impl_real_operand_ops!(HyperDual);
 
 impl<const K: usize> Add for HyperDual<K> {
     type Output = Self;
@@ -151,25 +145,6 @@ impl<const K: usize> Sub for HyperDual<K> {
     }
 }
 
-impl<const K: usize> Neg for HyperDual<K> {
-    type Output = Self;
-    #[inline(always)]
-    fn neg(mut self) -> Self {
-        self.re = -self.re;
-        if !self.constant {
-            for g in &mut self.grad {
-                *g = -*g;
-            }
-            for row in &mut self.hess {
-                for h in row {
-                    *h = -*h;
-                }
-            }
-        }
-        self
-    }
-}
-
 impl<const K: usize> Mul for HyperDual<K> {
     type Output = Self;
     /// The product rule: `grad = b.grad a + a.grad b`, `hess = b.hess a +
@@ -178,12 +153,12 @@ impl<const K: usize> Mul for HyperDual<K> {
     fn mul(self, other: Self) -> Self {
         let (a, b) = (self, other);
         if a.constant {
-            let mut r = b.scaled(a.re);
+            let mut r = b * a.re;
             r.re = a.re * b.re;
             return r;
         }
         if b.constant {
-            return a.scaled(b.re);
+            return a * b.re;
         }
         let mut r = Self::constant(a.re * b.re);
         r.constant = false;
@@ -257,52 +232,6 @@ impl<const K: usize> Div for HyperDual<K> {
     }
 }
 
-impl<const K: usize> Add<f64> for HyperDual<K> {
-    type Output = Self;
-    #[inline(always)]
-    fn add(mut self, other: f64) -> Self {
-        self.re += other;
-        self
-    }
-}
-
-impl<const K: usize> Sub<f64> for HyperDual<K> {
-    type Output = Self;
-    #[inline(always)]
-    fn sub(mut self, other: f64) -> Self {
-        self.re -= other;
-        self
-    }
-}
-
-impl<const K: usize> Mul<f64> for HyperDual<K> {
-    type Output = Self;
-    #[inline(always)]
-    fn mul(self, other: f64) -> Self {
-        self.scaled(other)
-    }
-}
-
-impl<const K: usize> Div<f64> for HyperDual<K> {
-    type Output = Self;
-    /// Every part divided by `other` (not times its reciprocal, as num-dual).
-    #[inline(always)]
-    fn div(mut self, other: f64) -> Self {
-        self.re /= other;
-        if !self.constant {
-            for g in &mut self.grad {
-                *g /= other;
-            }
-            for row in &mut self.hess {
-                for h in row {
-                    *h /= other;
-                }
-            }
-        }
-        self
-    }
-}
-
 impl<const K: usize> Scalar for HyperDual<K> {
     #[inline(always)]
     fn re(&self) -> f64 {
@@ -356,6 +285,7 @@ impl<const K: usize> Scalar for HyperDual<K> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scalar::testing::{expression, points, same};
     use num_dual::Dual2SVec64;
 
     /// `HyperDual` and num-dual's `Dual2SVec64` side by side.
@@ -374,45 +304,9 @@ mod tests {
         )
     }
 
-    /// Every operation of [`Scalar`] on variables and constants, in one
-    /// expression generic over the number type.
-    fn expression<S: Scalar>(x: [S; 3], c: f64) -> [S; 12] {
-        let [a, b, d] = x;
-        let k = S::from(c);
-        let (s, co) = (a * b).sin_cos();
-        [
-            a + b * d,
-            a - b / d,
-            (a * b - d) / (a + 1.5),
-            (a * a + b * b).sqrt() * (k + a) - k * b,
-            (b / a).atan() + (a - k).exp() * 0.25,
-            (a * d).sin() / 3.0 - s * co,
-            -(a.recip() * b) + k / d,
-            (k - a) / (k + d),
-            k * k + k.sqrt() - k.recip() * 2.0,
-            (a * 2.0 - 1.0) / 7.0 + S::zero(),
-            (d - b).sin_cos().1 * (a + b * b + d).sqrt(),
-            ((a - b) * (a + b) / (d * d + 1.0)).atan(),
-        ]
-    }
-
-    fn same(a: f64, b: f64) -> bool {
-        // bit for bit, or both zero (the sign of a zero entry may differ)
-        a.to_bits() == b.to_bits() || (a == 0.0 && b == 0.0)
-    }
-
     #[test]
     fn matches_num_dual_bit_for_bit() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        for _ in 0..500 {
-            let x = [0.2 + 3.0 * next(), -2.0 + 4.0 * next(), 0.5 + next()];
-            let c = 0.1 + 4.0 * next();
+        for (x, c) in points(0x2545_f491_4f6c_dd1d_u64, 500) {
             let (h, d) = pair(x);
             let (rh, rd) = (expression(h, c), expression(d, c));
             for (k, (a, b)) in rh.iter().zip(&rd).enumerate() {

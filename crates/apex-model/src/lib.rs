@@ -31,9 +31,9 @@
 //!
 //! Every equation is written once, generic over [`Scalar`] (`f64`, a
 //! statically sized num-dual number, or apex's [`hyperdual::HyperDual`]),
-//! and evaluated in `f64` for values, num-dual's `DualSVec64` for
-//! Jacobians and `HyperDual` for Hessians (num-dual's `Dual2SVec64` in the
-//! reference paths that check them). Methods
+//! and evaluated in `f64` for values, apex's [`dual::Dual`] for Jacobians
+//! and `HyperDual` for Hessians (num-dual's `DualSVec64` and `Dual2SVec64`
+//! in the reference paths that check them, bit for bit). Methods
 //! generic in the scalar make a trait non-object-safe, so (style guide,
 //! "Model traits", option 2):
 //!
@@ -54,7 +54,7 @@
 //! # Derivatives
 //!
 //! No output depends on the time state `t`, so it is left out of the AD.
-//! The point mass runs one `DualSVec64<5>` pass for its Jacobian and has a
+//! The point mass runs one `Dual<5>` pass for its Jacobian and has a
 //! hand-written Hessian (checked against one `Dual2SVec64<5>` pass). The
 //! single track differentiates by blocks of 2 to 5 local variables and
 //! assembles with the product rule for `y = a t'` (see
@@ -84,6 +84,7 @@
 pub mod ad;
 pub mod bounds;
 pub mod components;
+pub mod dual;
 pub mod error;
 pub mod factory;
 pub mod hyperdual;

@@ -23,7 +23,9 @@
 //! Bounds: `1 <= u <= 100 m/s`, `|alpha| <= 1 rad`, generous
 //! `|F_x| <= 2 mu m g`, `|a_y| <= 2 mu g` (the ellipse is the real limit).
 
-use num_dual::{Dual2SVec64, DualSVec64};
+use num_dual::Dual2SVec64;
+
+use crate::dual::Dual;
 
 use crate::ad::{dual2_hessian, grad1, symmetrize};
 use crate::bounds::*;
@@ -279,13 +281,13 @@ impl VehicleModel for PointMass {
         self.outputs(z, road.kappa, y);
     }
 
-    /// One `DualSVec64<5>` pass over all variables but `t`.
+    /// One `Dual<5>` pass over all variables but `t`.
     fn eval_jacobian(&self, z: &[f64], road: &RoadPoint, y: &mut [f64], jac: &mut [f64]) {
-        let mut zs = [DualSVec64::<NV>::from_re(z[T]); NZ];
+        let mut zs = [Dual::<NV>::constant(z[T]); NZ];
         for i in 1..NZ {
-            zs[i] = DualSVec64::from_re(z[i]).derivative(i - 1);
+            zs[i] = Dual::variable(z[i], i - 1);
         }
-        let mut ys = [DualSVec64::<NV>::from_re(0.0); NY];
+        let mut ys = [Dual::<NV>::constant(0.0); NY];
         self.outputs(&zs, road.kappa, &mut ys);
         for r in 0..NY {
             y[r] = ys[r].re;

@@ -13,8 +13,7 @@
 //!
 //! and the rest (`Omega`, `m u j`, `omega_delta`, `q`) are differentiated by
 //! hand. Each block is one forward-mode pass in its own (static, 2 to 5) local
-//! variables (num-dual's `DualSVec64` for the Jacobian,
-//! [`HyperDual`] for the Hessian), mapped to `z` by a linear [`LocalMap`]. The chassis input
+//! variables ([`Dual`] for the Jacobian, [`HyperDual`] for the Hessian), mapped to `z` by a linear [`LocalMap`]. The chassis input
 //! `P_w` is an intermediate: its gradient enters the chassis map (chain
 //! rule, first order) and `dW/dP_w H(P_t)` is added in the powertrain's
 //! variables (second order). With
@@ -33,11 +32,14 @@
 
 use num_dual::{Dual2SVec64, DualSVec64};
 
+use crate::dual::Dual;
 use crate::hyperdual::HyperDual;
 
 use super::SingleTrack;
 use super::layout::{MAX_NY, MAX_NZ};
-use crate::ad::{LocalMap, dual2_hessian, grad1, grad2, hess2, seed1, seed2, symmetrize};
+use crate::ad::{
+    LocalMap, dual1_gradient, dual2_hessian, grad1, grad2, hess2, seed1, seed2, symmetrize,
+};
 use crate::kinematics::{heading_per_metre, lateral_rate, time_per_metre};
 use crate::scalar::Scalar;
 use crate::vehicle::RoadPoint;
@@ -53,7 +55,7 @@ fn row(jac: &mut [f64], nz: usize, r: usize) -> &mut [f64] {
 fn rate_row<const K: usize>(
     jac_row: &mut [f64],
     map: &LocalMap<K>,
-    a: &DualSVec64<K>,
+    a: &Dual<K>,
     kin: &LocalMap<4>,
     tau: f64,
     g_tau: &[f64; 4],
@@ -302,7 +304,7 @@ impl SingleTrack {
         self.outputs(&zs[..nz], kappa, &mut ys[..ny]);
         for r in 0..ny {
             y[r] = ys[r].re;
-            let g = grad1(&ys[r]);
+            let g = dual1_gradient(&ys[r]);
             jac[r * nz] = 0.0;
             jac[r * nz + 1..(r + 1) * nz].copy_from_slice(&g);
         }
