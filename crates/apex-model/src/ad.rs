@@ -28,7 +28,7 @@ pub fn seed2<const K: usize>(x: [f64; K]) -> [HyperDual<K>; K] {
 /// Gradient of a first-order number.
 #[inline(always)]
 pub fn grad1<const K: usize>(d: &Dual<K>) -> [f64; K] {
-    d.grad
+    d.gradient()
 }
 
 /// Gradient of num-dual's first-order dual (the reference paths).
@@ -43,13 +43,13 @@ pub fn dual1_gradient<const K: usize>(d: &DualSVec64<K>) -> [f64; K] {
 /// Gradient of a second-order number.
 #[inline(always)]
 pub fn grad2<const K: usize>(d: &HyperDual<K>) -> [f64; K] {
-    d.grad
+    d.gradient()
 }
 
 /// Hessian of a second-order number (row-major `K x K`).
 #[inline(always)]
 pub fn hess2<const K: usize>(d: &HyperDual<K>) -> [[f64; K]; K] {
-    d.hess
+    d.hessian()
 }
 
 /// Gradient of num-dual's second-order dual (the reference paths).

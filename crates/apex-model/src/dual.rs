@@ -21,8 +21,9 @@ use crate::scalar::{Scalar, impl_real_operand_ops};
 pub struct Dual<const K: usize> {
     /// The value.
     pub re: f64,
-    /// The gradient.
-    pub grad: [f64; K],
+    /// The gradient ([`Dual::gradient`]; private, so that it stays zero
+    /// for a constant).
+    grad: [f64; K],
     /// Whether the gradient is zero by construction.
     constant: bool,
 }
@@ -45,6 +46,12 @@ impl<const K: usize> Dual<K> {
         x.grad[index] = 1.0;
         x.constant = false;
         x
+    }
+
+    /// The gradient.
+    #[inline(always)]
+    pub fn gradient(&self) -> [f64; K] {
+        self.grad
     }
 
     /// Applies `f` to every gradient entry of a non-constant number.

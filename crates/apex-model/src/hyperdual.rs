@@ -26,10 +26,11 @@ use crate::scalar::{Scalar, impl_real_operand_ops};
 pub struct HyperDual<const K: usize> {
     /// The value.
     pub re: f64,
-    /// The gradient.
-    pub grad: [f64; K],
-    /// The Hessian (row-major; symmetric up to rounding, as num-dual's).
-    pub hess: [[f64; K]; K],
+    /// The gradient ([`HyperDual::gradient`]; private, so that it stays
+    /// zero for a constant).
+    grad: [f64; K],
+    /// The Hessian ([`HyperDual::hessian`]).
+    hess: [[f64; K]; K],
     /// Whether the derivative parts are zero by construction.
     constant: bool,
 }
@@ -53,6 +54,18 @@ impl<const K: usize> HyperDual<K> {
         x.grad[index] = 1.0;
         x.constant = false;
         x
+    }
+
+    /// The gradient.
+    #[inline(always)]
+    pub fn gradient(&self) -> [f64; K] {
+        self.grad
+    }
+
+    /// The Hessian (row-major; symmetric up to rounding, as num-dual's).
+    #[inline(always)]
+    pub fn hessian(&self) -> [[f64; K]; K] {
+        self.hess
     }
 
     /// `f(x)` from `f0 = f(re)`, `f1 = f'(re)`, `f2 = f''(re)`.
