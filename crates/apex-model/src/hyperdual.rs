@@ -6,7 +6,9 @@
 //! num-dual's `Dual2SVec64<K>`, whose derivative parts are optional
 //! nalgebra matrices, took 3.9 us for the chassis block (five variables)
 //! against 1.2 us in `HyperDual<5>` (`cargo bench -p apex-benches --bench
-//! model -- st-dq`, rows `chassis_num_dual2_5` and `chassis_dual2_5`).
+//! model -- st-dq`, row `chassis_dual2_5` before and after the switch; the
+//! row `chassis_num_dual2_5` keeps num-dual's figure: 3.4-3.8 us against
+//! 1.6-2.7 us for `chassis_dual2_5` in a slower, noisier phase).
 //!
 //! Every rule evaluates the same floating-point expressions, in the same
 //! order, as num-dual's `Dual2Vec` (an absent part there is a zero array

@@ -25,11 +25,10 @@
 
 use num_dual::Dual2SVec64;
 
-use crate::dual::Dual;
-
 use crate::ad::{dual2_hessian, grad1, symmetrize};
 use crate::bounds::*;
 use crate::components::TyreModel;
+use crate::dual::Dual;
 use crate::error::ModelError;
 use crate::kinematics::{heading_per_metre, lateral_rate, time_per_metre};
 use crate::params::Car;

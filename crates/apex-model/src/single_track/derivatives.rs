@@ -12,8 +12,9 @@
 //! | battery | `Q_b, P_b` | `i_b` |
 //!
 //! and the rest (`Omega`, `m u j`, `omega_delta`, `q`) are differentiated by
-//! hand. Each block is one forward-mode pass in its own (static, 2 to 5) local
-//! variables ([`Dual`] for the Jacobian, [`HyperDual`] for the Hessian), mapped to `z` by a linear [`LocalMap`]. The chassis input
+//! hand. Each block is one forward-mode pass in its own (static, 2 to 5)
+//! local variables ([`Dual`] for the Jacobian, [`HyperDual`] for the
+//! Hessian), mapped to `z` by a linear [`LocalMap`]. The chassis input
 //! `P_w` is an intermediate: its gradient enters the chassis map (chain
 //! rule, first order) and `dW/dP_w H(P_t)` is added in the powertrain's
 //! variables (second order). With
