@@ -4,9 +4,11 @@
 //! written once and evaluated in `f64` (values), first-order numbers
 //! ([`crate::dual::Dual`], Jacobians) and second-order numbers
 //! ([`crate::hyperdual::HyperDual`], Hessians; num-dual's `DualSVec64<N>`
-//! and `Dual2SVec64<N>` for the reference paths that check them). The trait lists the few
-//! operations the physics uses; every num-dual number with `f64` parts has
-//! it. `Copy` restricts it to statically sized numbers, which carry no heap
+//! and `Dual2SVec64<N>` for the reference paths that check them). The
+//! trait lists only the operations the physics uses, so that apex's own
+//! numbers implement it without the whole of num-dual's `DualNum`; every
+//! num-dual number with `f64` parts has it through a blanket impl. `Copy`
+//! restricts it to statically sized numbers, which carry no heap
 //! allocation (dependencies.md section 3).
 
 use std::fmt::Debug;
