@@ -399,8 +399,13 @@ impl Multifrontal {
 }
 
 /// Below this many flops the factorisation is not split (thread hand-over
-/// costs more than it saves).
-const MIN_SPLIT_FLOPS: f64 = 2e6;
+/// costs more than it saves). With a polling partner (`active_wait`) the
+/// hand-over costs a few microseconds, and the point mass's KKT matrices
+/// on Mugello (Hermite-Simpson 2.0e6 flops in 3 152 supernodes, trapezoid
+/// 8.4e5 in 1 049) gain from the split although their time is per-front
+/// overhead more than flops: 46 factorisations 0.082 -> 0.050 s and 70
+/// solves 0.038 -> 0.025 s (four alternating runs, 2e6 against this 5e5).
+const MIN_SPLIT_FLOPS: f64 = 5e5;
 
 /// A two-way split of the supernodes (see [`Split`]) with each side at
 /// least 20 % of the flops and the top at most 20 %, or `None`.
