@@ -109,7 +109,9 @@ impl LsState {
 fn current_reference(ph: &Phase) -> Reference {
     Reference {
         theta: asum(&ph.rc),
-        phi: Phase::barrier_value(&ph.lay, &ph.it.w, ph.cur.f, ph.mu),
+        phi: ph
+            .barrier_memo
+            .barrier_value(&ph.lay, &ph.it.w, ph.cur.f, ph.mu),
         gd: ph.barrier_slope(&ph.dir.w),
     }
 }

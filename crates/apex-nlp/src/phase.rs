@@ -177,6 +177,73 @@ pub(crate) struct Phase {
     pub ls: crate::linesearch::LsState,
     /// Unscaled objective for reports (NaN if unknown).
     pub report_objective: f64,
+    /// The barrier function at the last trial point evaluated.
+    pub barrier_memo: BarrierMemo,
+}
+
+/// The barrier function's value at the last trial point evaluated, with a
+/// bitwise copy of everything it depends on (`w`, `f`, `mu`, the bounds).
+/// The line search's reference value at the point just accepted is that
+/// trial's value; reading it here spares one of the two barrier
+/// evaluations per iteration, whose logarithms are the cost (about 2 % of
+/// the driving thread's time in a point-mass lap solve, `perf` at
+/// a0f93d0). A lookup that finds anything changed (a new `mu`, a relaxed
+/// bound, a restored point) recomputes, so the value read is always the
+/// one [`Phase::barrier_value`] would return.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct BarrierMemo {
+    w: Vec<f64>,
+    lo_val: Vec<f64>,
+    up_val: Vec<f64>,
+    f: u64,
+    mu: u64,
+    phi: Option<f64>,
+}
+
+impl BarrierMemo {
+    fn with_capacity(lay: &Layout) -> Self {
+        Self {
+            w: Vec::with_capacity(lay.nw()),
+            lo_val: Vec::with_capacity(lay.lo_val.len()),
+            up_val: Vec::with_capacity(lay.up_val.len()),
+            ..Self::default()
+        }
+    }
+
+    /// Records `phi = barrier_value(lay, w, f, mu)`.
+    pub fn store(&mut self, lay: &Layout, w: &[f64], f: f64, mu: f64, phi: f64) {
+        for (dst, src) in [
+            (&mut self.w, w),
+            (&mut self.lo_val, &lay.lo_val[..]),
+            (&mut self.up_val, &lay.up_val[..]),
+        ] {
+            dst.clear();
+            dst.extend_from_slice(src);
+        }
+        self.f = f.to_bits();
+        self.mu = mu.to_bits();
+        self.phi = Some(phi);
+    }
+
+    /// `barrier_value(lay, w, f, mu)`, from the record if its inputs are
+    /// the same bit for bit.
+    pub fn barrier_value(&self, lay: &Layout, w: &[f64], f: f64, mu: f64) -> f64 {
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        match self.phi {
+            Some(phi)
+                if self.f == f.to_bits()
+                    && self.mu == mu.to_bits()
+                    && same(&self.w, w)
+                    && same(&self.lo_val, &lay.lo_val)
+                    && same(&self.up_val, &lay.up_val) =>
+            {
+                phi
+            }
+            _ => Phase::barrier_value(lay, w, f, mu),
+        }
+    }
 }
 
 impl Phase {
@@ -213,6 +280,7 @@ impl Phase {
             tiny_step: false,
             ls: crate::linesearch::LsState::default(),
             report_objective: f64::NAN,
+            barrier_memo: BarrierMemo::with_capacity(&lay),
             lay,
         }
     }
@@ -567,5 +635,69 @@ pub(crate) fn run(ctx: &mut Context<'_>, ph: &mut Phase) -> End {
                 return End::Returned;
             }
         }
+    }
+}
+
+#[cfg(test)]
+// The memo returns a stored value: exact equality is meant.
+#[allow(clippy::float_cmp)]
+mod tests {
+    use super::{BarrierMemo, Layout, Phase};
+
+    fn layout() -> Layout {
+        let mut lay = Layout {
+            n: 3,
+            m: 1,
+            na: 1,
+            aux_row: vec![0],
+            aux_sign: vec![-1.0],
+            aux_cost: vec![0.25],
+            rhs: vec![0.0],
+            row_active: vec![true],
+            lo_idx: vec![0, 1, 3],
+            lo_val: vec![0.0, -1.0, 0.5],
+            lo_only: Vec::new(),
+            up_idx: vec![1, 2],
+            up_val: vec![2.0, 4.0],
+            up_only: Vec::new(),
+        };
+        lay.finish();
+        lay
+    }
+
+    /// The memo returns the stored value only for the same inputs, bit for
+    /// bit, and otherwise what `Phase::barrier_value` returns.
+    #[test]
+    fn barrier_memo_is_the_barrier_value() {
+        let mut lay = layout();
+        let w = [0.5, 0.25, 3.0, 1.5];
+        let (f, mu) = (1.75, 1e-3);
+        let mut memo = BarrierMemo::with_capacity(&lay);
+        let fresh = Phase::barrier_value(&lay, &w, f, mu);
+        assert_eq!(
+            memo.barrier_value(&lay, &w, f, mu).to_bits(),
+            fresh.to_bits()
+        );
+        // A sentinel shows which branch answered.
+        memo.store(&lay, &w, f, mu, 123.0);
+        assert_eq!(memo.barrier_value(&lay, &w, f, mu), 123.0);
+        let mut moved = w;
+        moved[2] = 3.0 + 1e-15;
+        let changed = [
+            memo.barrier_value(&lay, &moved, f, mu),
+            memo.barrier_value(&lay, &w, f + 1e-15, mu),
+            memo.barrier_value(&lay, &w, f, mu * 0.2),
+        ];
+        assert!(changed.iter().all(|&v| v != 123.0), "{changed:?}");
+        assert_eq!(
+            changed[0].to_bits(),
+            Phase::barrier_value(&lay, &moved, f, mu).to_bits()
+        );
+        // A relaxed bound (Sec. 3.5) is a different barrier function.
+        lay.up_val[0] += 1e-12;
+        assert_eq!(
+            memo.barrier_value(&lay, &w, f, mu).to_bits(),
+            Phase::barrier_value(&lay, &w, f, mu).to_bits()
+        );
     }
 }

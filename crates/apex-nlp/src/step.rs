@@ -300,6 +300,7 @@ pub(crate) fn eval_trial(ctx: &mut Context<'_>, ph: &mut Phase) -> Option<(f64, 
         .residual(&ph.trial_pt.c, &ph.trial.w, &mut ph.rc_trial);
     let theta = asum(&ph.rc_trial);
     let phi = Phase::barrier_value(&ph.lay, &ph.trial.w, f, ph.mu);
+    ph.barrier_memo.store(&ph.lay, &ph.trial.w, f, ph.mu, phi);
     (theta.is_finite() && phi.is_finite()).then_some((theta, phi))
 }
 
