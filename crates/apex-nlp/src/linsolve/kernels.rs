@@ -86,15 +86,18 @@ fn block<S: Simd, const NC: usize, const FULL: bool>(
         (rows.min(lanes), rows.saturating_sub(lanes))
     };
     for t in 0..op.kk {
-        let ap = &op.a[t * op.lda + i0..];
+        // One slice of exactly the block's rows (and columns) per `t`: one
+        // bounds check each, the loads inside them need none.
+        let ao = t * op.lda + i0;
+        let ap = &op.a[ao..ao + rows];
         let (a0, a1) = if FULL {
-            (load::<S>(ap), load::<S>(&ap[lanes..]))
+            let (p0, p1) = ap.split_at(lanes);
+            (load::<S>(p0), load::<S>(p1))
         } else {
             (pload(simd, ap, 0, r0), pload(simd, ap, lanes, r1))
         };
-        let wp: &[f64; NC] = op.w[t * op.ldw + j0..][..NC]
-            .try_into()
-            .expect("NC columns");
+        let wo = t * op.ldw + j0;
+        let wp: &[f64; NC] = op.w[wo..wo + NC].try_into().expect("NC columns");
         for c in 0..NC {
             let b = simd.splat_f64s(wp[c]);
             acc0[c] = simd.mul_add_f64s(a0, b, acc0[c]);
@@ -186,13 +189,16 @@ pub(crate) fn axpy_neg<S: Simd>(simd: S, y: &mut [f64], alpha: f64, x: &[f64]) {
     let n = x.len().min(y.len());
     let lanes = S::F64_LANES;
     let na = simd.splat_f64s(-alpha);
-    let mut i = 0;
-    while i + lanes <= n {
-        let v = simd.mul_add_f64s(na, load::<S>(&x[i..]), load::<S>(&y[i..]));
-        store::<S>(&mut y[i..], v);
-        i += lanes;
+    // Whole vectors, then the scalar tail (exact chunks: no per-vector
+    // bounds checks).
+    let (y, x) = (&mut y[..n], &x[..n]);
+    let mut yc = y.chunks_exact_mut(lanes);
+    let mut xc = x.chunks_exact(lanes);
+    for (yv, xv) in (&mut yc).zip(&mut xc) {
+        let v = simd.mul_add_f64s(na, load::<S>(xv), load::<S>(yv));
+        store::<S>(yv, v);
     }
-    for (yi, &xi) in y[i..n].iter_mut().zip(&x[i..n]) {
+    for (yi, &xi) in yc.into_remainder().iter_mut().zip(xc.remainder()) {
         *yi = madd::<S>(-alpha, xi, *yi);
     }
 }
@@ -205,18 +211,22 @@ pub(crate) fn dot<S: Simd>(simd: S, x: &[f64], y: &[f64]) -> f64 {
     let lanes = S::F64_LANES;
     let mut a0 = simd.splat_f64s(0.0);
     let mut a1 = a0;
-    let mut i = 0;
-    while i + 2 * lanes <= n {
-        a0 = simd.mul_add_f64s(load::<S>(&x[i..]), load::<S>(&y[i..]), a0);
-        a1 = simd.mul_add_f64s(load::<S>(&x[i + lanes..]), load::<S>(&y[i + lanes..]), a1);
-        i += 2 * lanes;
+    let (x, y) = (&x[..n], &y[..n]);
+    let mut xc = x.chunks_exact(2 * lanes);
+    let mut yc = y.chunks_exact(2 * lanes);
+    for (xv, yv) in (&mut xc).zip(&mut yc) {
+        let (x0, x1) = xv.split_at(lanes);
+        let (y0, y1) = yv.split_at(lanes);
+        a0 = simd.mul_add_f64s(load::<S>(x0), load::<S>(y0), a0);
+        a1 = simd.mul_add_f64s(load::<S>(x1), load::<S>(y1), a1);
     }
-    if i + lanes <= n {
-        a0 = simd.mul_add_f64s(load::<S>(&x[i..]), load::<S>(&y[i..]), a0);
-        i += lanes;
+    let (mut xr, mut yr) = (xc.remainder(), yc.remainder());
+    if xr.len() >= lanes {
+        a0 = simd.mul_add_f64s(load::<S>(xr), load::<S>(yr), a0);
+        (xr, yr) = (&xr[lanes..], &yr[lanes..]);
     }
     let mut s = simd.reduce_sum_f64s(simd.add_f64s(a0, a1));
-    for (a, b) in x[i..n].iter().zip(&y[i..n]) {
+    for (a, b) in xr.iter().zip(yr) {
         s = madd::<S>(*a, *b, s);
     }
     s
