@@ -78,10 +78,10 @@ use rayon::prelude::*;
 
 use super::kernels::{Update, axpy_neg, dot, update};
 use super::mm::{DumpRequest, write_matrix_market};
-use super::ordering::{OrderingKind, bisection_orders, order};
+use super::ordering::{OrderingKind, bisection_orders_of, order};
 use super::symbolic::{
-    FactorStats, Partition, Relaxation, Symbolic, SymbolicError, analyse, check_pairs, finish,
-    partition,
+    FactorStats, Graph, Partition, Relaxation, Symbolic, SymbolicError, analyse, check_pairs,
+    finish, partition,
 };
 use super::{FactorError, Inertia, LdlSolver};
 
@@ -214,15 +214,13 @@ impl Multifrontal {
         parallel: bool,
         partner: &mut dyn FnMut() -> Vec<usize>,
     ) -> Result<(Self, Vec<usize>), SymbolicError> {
+        let graph = Graph::new(dim, entries)?;
         if ordering == OrderingKind::Cheapest {
             // Only the partitions (near-linear) are compared: the patterns
             // of a poor candidate cost O(nnz(L)), quadratic e.g. for the
             // input order of a matrix with a dense row eliminated early.
             // The candidates are independent and computed side by side on
-            // the rayon pool (the same choice as one after the other; on
-            // the lap-time KKT matrices AMD and the cut each take about
-            // half of the analysis, on the brachistochrone, which has no
-            // cut, AMD two thirds and the natural order one third).
+            // the rayon pool (the same choice as one after the other).
             let cheaper = |a: Partition, b: Partition| {
                 if b.stats.cost() < a.stats.cost() {
                     b
@@ -230,34 +228,48 @@ impl Multifrontal {
                     a
                 }
             };
-            let whole = || -> Result<Partition, SymbolicError> {
-                let of = |kind| partition(dim, entries, &order(dim, entries, kind), relax, &[]);
-                let (amd, natural) =
-                    rayon::join(|| of(OrderingKind::Amd), || of(OrderingKind::Natural));
-                Ok(cheaper(amd?, natural?))
-            };
-            // The cut is taken when it costs at most `CUT_MAX_EXTRA_COST`
-            // times the whole-matrix choice (see there).
+            let of = |kind| partition(&graph, &order(dim, entries, kind), relax, &[]);
             // The cut comes with two orders of its parts
             // (`bisection_orders`); the cheaper is the candidate (the first
-            // of equals).
-            let cut = || -> Result<Option<Partition>, SymbolicError> {
-                if !parallel {
-                    return Ok(None);
+            // of equals). Without a cut, AMD of the whole matrix takes its
+            // place beside the natural order.
+            let cut_or_amd = || -> Result<Result<Partition, Partition>, SymbolicError> {
+                let orders = if parallel {
+                    bisection_orders_of(&graph, entries)
+                } else {
+                    Vec::new()
+                };
+                if orders.is_empty() {
+                    return Ok(Err(of(OrderingKind::Amd)?));
                 }
-                let candidates: Vec<Partition> = bisection_orders(dim, entries)
+                let candidates: Vec<Partition> = orders
                     .par_iter()
-                    .map(|perm| partition(dim, entries, perm, relax, &[]))
+                    .map(|perm| partition(&graph, perm, relax, &[]))
                     .collect::<Result<_, _>>()?;
-                Ok(candidates.into_iter().reduce(cheaper))
+                Ok(Ok(candidates
+                    .into_iter()
+                    .reduce(cheaper)
+                    .expect("a cut has an order")))
             };
-            let (unpaired, cut) = rayon::join(whole, cut);
-            let mut part = unpaired?;
-            if let Some(cut) =
-                cut?.filter(|c| c.stats.cost() <= CUT_MAX_EXTRA_COST * part.stats.cost())
-            {
-                part = cut;
-            }
+            let (natural, cut_or_amd) = rayon::join(|| of(OrderingKind::Natural), cut_or_amd);
+            let natural = natural?;
+            // The cut is taken when it costs at most `CUT_MAX_EXTRA_COST`
+            // times the whole-matrix choice, the cheaper of AMD and the
+            // natural order (see there). A cut no dearer than the natural
+            // order is taken without analysing AMD of the whole matrix
+            // (`CUT_BEFORE_AMD`).
+            let mut part = match cut_or_amd? {
+                Err(amd) => cheaper(amd, natural),
+                Ok(cut) if cut.stats.cost() <= natural.stats.cost() => cut,
+                Ok(cut) => {
+                    let whole = cheaper(of(OrderingKind::Amd)?, natural);
+                    if cut.stats.cost() <= CUT_MAX_EXTRA_COST * whole.stats.cost() {
+                        cut
+                    } else {
+                        whole
+                    }
+                }
+            };
             // The candidate with 2 x 2 pairs, only for very sparse factors
             // (`PAIR_FLOPS_PER_COLUMN`), up to `PAIR_MAX_EXTRA_COST`.
             let partner = if part.stats.flops_supernodal <= PAIR_FLOPS_PER_COLUMN * dim as f64 {
@@ -273,7 +285,7 @@ impl Multifrontal {
                 // vertex fills twice the flops).
                 // (should the checked pairs still not fit, the 1 x 1
                 // choice stands)
-                if let Ok(paired) = partition(dim, entries, part.order(), relax, &partner)
+                if let Ok(paired) = partition(&graph, part.order(), relax, &partner)
                     && paired.stats.cost() <= PAIR_MAX_EXTRA_COST * part.stats.cost()
                 {
                     part = paired;
@@ -285,7 +297,7 @@ impl Multifrontal {
         let partner = partner();
         check_pairs(dim, entries, &partner)?;
         let perm = order(dim, entries, ordering);
-        let (sym, slot) = finish(partition(dim, entries, &perm, relax, &partner)?, entries)?;
+        let (sym, slot) = finish(partition(&graph, &perm, relax, &partner)?, entries)?;
         Ok(Self::from_symbolic(sym, slot, entries, parallel))
     }
 
@@ -582,6 +594,20 @@ const PAIR_FLOPS_PER_COLUMN: f64 = 64.0;
 /// 1.10-1.16 (and Mugello's with the battery off), which the limit now
 /// takes.
 const CUT_MAX_EXTRA_COST: f64 = 1.25;
+
+// `CUT_BEFORE_AMD`: a cut that costs no more than the natural order is
+// taken without the AMD ordering of the whole matrix, which is then only
+// a veto: the cut is AMD on both sides of a small separator, and on the
+// lap-time KKT matrices every Hermite-Simpson cut costs at most 1.0025
+// times the whole matrix's AMD (see `CUT_MAX_EXTRA_COST`), which in turn
+// costs about half the natural order (Mugello ST-DQ: cut 4.72e7, AMD
+// 4.82e7, natural 9.56e7). The choice differs from comparing with AMD
+// only where AMD of the whole matrix would beat such a cut by more than
+// the 25 % margin. Skipping it saves a quarter of the analysis there
+// (AMD and its partition: 418 of 1648 million instructions, callgrind, on
+// Mugello's ST-DQ matrix). The trapezoidal matrices, whose cuts cost
+// 1.10-1.16 times the natural order, still analyse AMD, after the other
+// two.
 
 /// The candidate with `2 x 2` pivot pairs is taken when its predicted cost
 /// is at most this many times the `1 x 1` choice's: its paired rows need no
@@ -1258,7 +1284,7 @@ mod tests {
                 ..Default::default()
             }
             .build();
-            let orders = bisection_orders(m.dim, &m.entries);
+            let orders = super::super::bisection_orders(m.dim, &m.entries);
             assert_eq!(orders.len(), 2, "parts alone and with the separator clique");
             for (variant, perm) in orders.iter().enumerate() {
                 let mut seen = vec![false; m.dim];

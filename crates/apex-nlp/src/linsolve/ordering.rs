@@ -4,6 +4,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::SymbolicSparseColMatRef;
 use faer::sparse::linalg::amd;
 
+use super::symbolic::Graph;
 use super::upper_pattern;
 
 /// Which symmetric ordering the symbolic analysis uses.
@@ -20,7 +21,10 @@ pub enum OrderingKind {
     /// symbolic analysis predicts cheaper ([`super::FactorStats::cost`]);
     /// both are analysed, which costs one more symbolic analysis per
     /// pattern. On the lap-time KKT matrices the input (mesh) order wins
-    /// for the trapezoidal scheme and AMD for Hermite-Simpson.
+    /// for the trapezoidal scheme and AMD for Hermite-Simpson. With the
+    /// parallel factorisation the bisection cut is a third candidate, and
+    /// a cut no dearer than the natural order is taken without analysing
+    /// AMD ([`super::Multifrontal::new_with`]).
     Cheapest,
     /// One level of nested dissection, then AMD on each part
     /// ([`bisection_orders`], the first): two independent subtrees for the two-way
@@ -38,7 +42,10 @@ pub fn order(dim: usize, entries: &[(usize, usize)], kind: OrderingKind) -> Vec<
         OrderingKind::Amd | OrderingKind::Cheapest => amd_order(dim, entries),
         // The first of `bisection_orders` (parts alone), without building
         // the second.
-        OrderingKind::Bisection => match level_cut(dim, entries) {
+        OrderingKind::Bisection => match Graph::new(dim, entries)
+            .ok()
+            .and_then(|graph| level_cut(&graph))
+        {
             Some(parts) => order_parts(dim, entries, &parts, false),
             None => amd_order(dim, entries),
         },
@@ -76,7 +83,16 @@ pub fn order(dim: usize, entries: &[(usize, usize)], kind: OrderingKind) -> Vec<
 ///    matrix the part alone is better (1.62e7 against 2.00e7), so the
 ///    symbolic analysis keeps the cheaper ([`super::Multifrontal::new_with`]).
 pub fn bisection_orders(dim: usize, entries: &[(usize, usize)]) -> Vec<Vec<usize>> {
-    let Some(parts) = level_cut(dim, entries) else {
+    match Graph::new(dim, entries) {
+        Ok(graph) => bisection_orders_of(&graph, entries),
+        Err(_) => Vec::new(),
+    }
+}
+
+/// [`bisection_orders`] of the graph `graph` of `entries`.
+pub(crate) fn bisection_orders_of(graph: &Graph, entries: &[(usize, usize)]) -> Vec<Vec<usize>> {
+    let dim = graph.dim();
+    let Some(parts) = level_cut(graph) else {
         return Vec::new();
     };
     if parts[2].len() <= MAX_CLIQUE {
@@ -144,31 +160,10 @@ fn order_parts(
 /// The vertices before, after and in the separating level of a
 /// breadth-first level structure from a pseudo-peripheral root (see
 /// [`bisection_orders`]).
-fn level_cut(dim: usize, entries: &[(usize, usize)]) -> Option<[Vec<usize>; 3]> {
+fn level_cut(graph: &Graph) -> Option<[Vec<usize>; 3]> {
+    let dim = graph.dim();
     if dim < 64 {
         return None;
-    }
-    // Adjacency (CSR, both triangles, no self loops).
-    let mut deg = vec![0usize; dim + 1];
-    for &(r, c) in entries {
-        if r != c {
-            deg[r + 1] += 1;
-            deg[c + 1] += 1;
-        }
-    }
-    for i in 0..dim {
-        deg[i + 1] += deg[i];
-    }
-    let ptr = deg;
-    let mut fill = ptr.clone();
-    let mut adj = vec![0usize; ptr[dim]];
-    for &(r, c) in entries {
-        if r != c {
-            adj[fill[r]] = c;
-            fill[r] += 1;
-            adj[fill[c]] = r;
-            fill[c] += 1;
-        }
     }
     let mut level = vec![usize::MAX; dim];
     let mut queue = Vec::with_capacity(dim);
@@ -181,7 +176,7 @@ fn level_cut(dim: usize, entries: &[(usize, usize)]) -> Option<[Vec<usize>; 3]> 
         while head < queue.len() {
             let v = queue[head];
             head += 1;
-            for &w in &adj[ptr[v]..ptr[v + 1]] {
+            for w in graph.neighbours(v) {
                 if level[w] == usize::MAX {
                     level[w] = level[v] + 1;
                     queue.push(w);

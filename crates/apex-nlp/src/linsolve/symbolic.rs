@@ -15,7 +15,7 @@
 //! "The multifrontal method for sparse matrix solution: theory and
 //! practice", SIAM Review 34(1).
 
-use super::{csc_from_entries, upper_pattern};
+use super::csc_from_entries;
 
 const NONE: usize = usize::MAX;
 
@@ -237,23 +237,72 @@ pub enum SymbolicError {
     BadPairs(usize),
 }
 
-/// Upper CSC (rows sorted) of the symmetric matrix with entries `(r, c)`
-/// relabelled by `inv` (`inv[old] = new`).
-fn permuted_upper(
-    dim: usize,
-    entries: &[(usize, usize)],
-    inv: &[usize],
-) -> (Vec<usize>, Vec<usize>) {
-    upper_pattern(dim, || entries.iter().map(|&(r, c)| (inv[r], inv[c])))
+/// The graph of a symmetric pattern: for every vertex the other end of
+/// each off-diagonal entry, both triangles, in entry order (duplicates
+/// kept; diagonal entries dropped), as CSR. Built once per symbolic
+/// analysis and shared by its candidate orderings: the elimination tree
+/// and the column counts of an order read it through the inverse
+/// permutation, which needs neither a permuted copy of the pattern nor
+/// sorted rows (duplicates and the order within a row change neither), and
+/// the level structure of [`super::bisection_orders`] walks it.
+pub(crate) struct Graph {
+    ptr: Vec<usize>,
+    adj: Vec<u32>,
 }
 
-/// Elimination tree of the matrix whose upper CSC is `(cp, ri)`.
-fn etree(dim: usize, cp: &[usize], ri: &[usize]) -> Vec<usize> {
+impl Graph {
+    /// The graph of `entries` (either triangle) on `0..dim`.
+    pub(crate) fn new(dim: usize, entries: &[(usize, usize)]) -> Result<Self, SymbolicError> {
+        if dim >= u32::MAX as usize {
+            return Err(SymbolicError::TooLarge(dim));
+        }
+        let mut ptr = vec![0usize; dim + 1];
+        for &(r, c) in entries {
+            if r != c {
+                ptr[r + 1] += 1;
+                ptr[c + 1] += 1;
+            }
+        }
+        for i in 0..dim {
+            ptr[i + 1] += ptr[i];
+        }
+        let mut fill = ptr[..dim].to_vec();
+        let mut adj = vec![0u32; ptr[dim]];
+        for &(r, c) in entries {
+            if r != c {
+                adj[fill[r]] = c as u32;
+                fill[r] += 1;
+                adj[fill[c]] = r as u32;
+                fill[c] += 1;
+            }
+        }
+        Ok(Self { ptr, adj })
+    }
+
+    /// Number of vertices.
+    pub(crate) fn dim(&self) -> usize {
+        self.ptr.len() - 1
+    }
+
+    /// The neighbours of `v` (with multiplicity).
+    #[inline]
+    pub(crate) fn neighbours(&self, v: usize) -> impl Iterator<Item = usize> + '_ {
+        self.adj[self.ptr[v]..self.ptr[v + 1]]
+            .iter()
+            .map(|&w| w as usize)
+    }
+}
+
+/// Elimination tree of the graph in the order `order` (`order[new] =
+/// old`, `inv[old] = new`), in new labels: column `j`'s entries are the
+/// neighbours of `order[j]` numbered before `j`.
+fn etree(graph: &Graph, order: &[usize], inv: &[usize]) -> Vec<usize> {
+    let dim = graph.dim();
     let mut parent = vec![NONE; dim];
     let mut ancestor = vec![NONE; dim];
-    for j in 0..dim {
-        for &i in &ri[cp[j]..cp[j + 1]] {
-            let mut r = i;
+    for (j, &old) in order.iter().enumerate() {
+        for i in graph.neighbours(old) {
+            let mut r = inv[i];
             while r < j {
                 let next = ancestor[r];
                 ancestor[r] = j;
@@ -268,33 +317,6 @@ fn etree(dim: usize, cp: &[usize], ri: &[usize]) -> Vec<usize> {
     parent
 }
 
-/// Strict lower CSC (column `j`: the rows `i > j`, sorted) from the upper
-/// CSC `(cp, ri)`, by a counting transpose.
-fn strict_lower(dim: usize, cp: &[usize], ri: &[usize]) -> (Vec<usize>, Vec<usize>) {
-    let mut lcp = vec![0usize; dim + 1];
-    for c in 0..dim {
-        for &r in &ri[cp[c]..cp[c + 1]] {
-            if r < c {
-                lcp[r + 1] += 1;
-            }
-        }
-    }
-    for j in 0..dim {
-        lcp[j + 1] += lcp[j];
-    }
-    let mut next = lcp.clone();
-    let mut lri = vec![0usize; lcp[dim]];
-    for c in 0..dim {
-        for &r in &ri[cp[c]..cp[c + 1]] {
-            if r < c {
-                lri[next[r]] = c;
-                next[r] += 1;
-            }
-        }
-    }
-    (lcp, lri)
-}
-
 /// Column counts of `L` (diagonal included) in `O(nnz(A) alpha(n))` time
 /// (Gilbert, Ng, Peyton 1994, "An efficient algorithm to compute row and
 /// column counts for sparse Cholesky factorization", SIAM J. Matrix Anal.
@@ -303,15 +325,19 @@ fn strict_lower(dim: usize, cp: &[usize], ri: &[usize]) -> (Vec<usize>, Vec<usiz
 /// subtree, `-1` at the least common ancestor of consecutive leaves (in
 /// postorder) and `-1` at the parent of the subtree's root. Leaves are
 /// detected with the first descendants, the ancestors with a disjoint-set
-/// forest (Tarjan's offline LCA). `(lcp, lri)` is the strict lower CSC,
-/// `post[k]` the `k`-th node of a postorder of `parent`.
+/// forest (Tarjan's offline LCA). Column `j` of the strict lower triangle
+/// is the neighbours of `order[j]` numbered after `j` (through `inv`), in
+/// any order and with repeats (a repeat finds its row's previous leaf in
+/// `j` itself and is skipped); `post[k]` is the `k`-th node of a postorder
+/// of `parent`.
 fn col_counts(
-    dim: usize,
-    lcp: &[usize],
-    lri: &[usize],
+    graph: &Graph,
+    order: &[usize],
+    inv: &[usize],
     parent: &[usize],
     post: &[usize],
 ) -> Vec<usize> {
+    let dim = graph.dim();
     let mut pos = vec![0usize; dim];
     for (k, &j) in post.iter().enumerate() {
         pos[j] = k;
@@ -332,7 +358,10 @@ fn col_counts(
         if parent[j] != NONE {
             delta[parent[j]] -= 1;
         }
-        for &i in &lri[lcp[j]..lcp[j + 1]] {
+        for i in graph.neighbours(order[j]).map(|i| inv[i]) {
+            if i <= j {
+                continue;
+            }
             let prev = prev_leaf[i];
             // j is a leaf of row subtree i unless an earlier node of that
             // row lies in j's subtree (postorder positions first[j]..pos[j]).
@@ -461,7 +490,8 @@ pub(crate) fn analyse(
     order: &[usize],
     relax: Relaxation,
 ) -> Result<(Symbolic, Vec<usize>), SymbolicError> {
-    finish(partition(dim, entries, order, relax, &[])?, entries)
+    let graph = Graph::new(dim, entries)?;
+    finish(partition(&graph, order, relax, &[])?, entries)
 }
 
 /// `order` with the two indices of every pair next to each other, at the
@@ -522,12 +552,12 @@ pub(crate) fn check_pairs(
 /// with another for a `2 x 2` pivot (empty: none; checked by the caller
 /// with [`check_pairs`]); the pairs are kept adjacent and in one supernode.
 pub(crate) fn partition(
-    dim: usize,
-    entries: &[(usize, usize)],
+    graph: &Graph,
     order: &[usize],
     relax: Relaxation,
     partner: &[usize],
 ) -> Result<Partition, SymbolicError> {
+    let dim = graph.dim();
     if order.len() != dim {
         return Err(SymbolicError::BadPermutation(dim));
     }
@@ -554,12 +584,8 @@ pub(crate) fn partition(
     // 1. Etree and counts in the given order, then a postorder weighted by
     // the counts. A postorder is an equivalent ordering (Liu 1990, Sec. 6):
     // the tree and the counts are only relabelled.
-    let (cp, ri) = permuted_upper(dim, entries, &inv);
-    let parent0 = etree(dim, &cp, &ri);
-    let (lcp, lri) = strict_lower(dim, &cp, &ri);
-    drop((cp, ri));
-    let cc0 = col_counts(dim, &lcp, &lri, &parent0, &postorder(&parent0, &[]));
-    drop((lcp, lri));
+    let parent0 = etree(graph, order, &inv);
+    let cc0 = col_counts(graph, order, &inv, &parent0, &postorder(&parent0, &[]));
     // The first index of a pair is a child of the second (their entry is
     // the first below the diagonal); visited last, it stays next to it.
     let mut weight = cc0.clone();
@@ -967,9 +993,33 @@ pub(crate) fn finish(
 
 #[cfg(test)]
 mod tests {
+    use super::super::upper_pattern;
     use super::*;
 
     /// Column counts by walking every row subtree (`O(nnz(L))`).
+    /// The elimination tree by its definition: the parent of `j` is the
+    /// first row below the diagonal of column `j` of `L`, whose pattern is
+    /// column `j` of `A` merged with the patterns of `j`'s children.
+    fn etree_naive(dim: usize, cp: &[usize], ri: &[usize]) -> Vec<usize> {
+        let mut below: Vec<std::collections::BTreeSet<usize>> = vec![Default::default(); dim];
+        for j in 0..dim {
+            for &i in &ri[cp[j]..cp[j + 1]] {
+                if i < j {
+                    below[i].insert(j);
+                }
+            }
+        }
+        let mut parent = vec![NONE; dim];
+        for j in 0..dim {
+            if let Some(&p) = below[j].iter().next() {
+                parent[j] = p;
+                let rest: Vec<usize> = below[j].iter().copied().filter(|&i| i > p).collect();
+                below[p].extend(rest);
+            }
+        }
+        parent
+    }
+
     fn col_counts_naive(dim: usize, cp: &[usize], ri: &[usize], parent: &[usize]) -> Vec<usize> {
         let mut cc = vec![1usize; dim];
         let mut mark = vec![NONE; dim];
@@ -1039,12 +1089,13 @@ mod tests {
         for case in 0..60 {
             let (n, e) = random_pattern(&mut rnd, 80, 3, case % 3 == 0);
             let inv: Vec<usize> = (0..n).collect();
-            let (cp, ri) = permuted_upper(n, &e, &inv);
-            let parent = etree(n, &cp, &ri);
+            let graph = Graph::new(n, &e).expect("graph");
+            let parent = etree(&graph, &inv, &inv);
             let post = postorder(&parent, &vec![0; n]);
-            let (lcp, lri) = strict_lower(n, &cp, &ri);
+            let (cp, ri) = upper_pattern(n, || e.iter().copied());
+            assert_eq!(parent, etree_naive(n, &cp, &ri), "case {case}");
             assert_eq!(
-                col_counts(n, &lcp, &lri, &parent, &post),
+                col_counts(&graph, &inv, &inv, &parent, &post),
                 col_counts_naive(n, &cp, &ri, &parent),
                 "case {case}"
             );
@@ -1105,7 +1156,8 @@ mod tests {
                 Relaxation::default(),
                 Relaxation::cholmod(),
             ] {
-                let part = partition(n, &e, &order, relax, &[]).expect("partition");
+                let graph = Graph::new(n, &e).expect("graph");
+                let part = partition(&graph, &order, relax, &[]).expect("partition");
                 let npat = part.npat.clone();
                 let predicted = part.stats;
                 let sym = finish(part, &e).expect("finish").0;
