@@ -323,8 +323,16 @@ pub struct Settings {
     pub linsolve_min_refinement_steps: u32,
     /// Maximum number of iterative-refinement steps. Default `10` (`max_refinement_steps`).
     pub linsolve_max_refinement_steps: u32,
-    /// Refinement stops once the residual ratio is below this. Default `1e-10`
-    /// (`residual_ratio_max`).
+    /// Refinement stops once the residual ratio is below this. Default
+    /// `1e-9`, ten times IPOPT's `residual_ratio_max`: apex factorises the
+    /// matrix with `-reg_static_jacobian = -1e-9` on the constraint rows
+    /// (IPOPT's pivoting solvers usually need no such shift), so the first
+    /// solve of a lap-time system often lands between `1e-10` and `1e-9`
+    /// and a refinement step against the shift bought nothing measurable:
+    /// on the robustness sweep (14 circuits, ST-DQ, battery on and off)
+    /// `1e-9` took 1639 / 1695 iterations against 1638 / 1701, every solve
+    /// converging to the same lap within 1e-4 s, with 166 triangular
+    /// solves on Mugello instead of 199 (docs/performance.md).
     pub linsolve_residual_ratio_max: f64,
     /// A residual ratio above this after refinement counts as a singular
     /// matrix (the perturbation is increased). Default `1e-5` (`residual_ratio_singular`).
@@ -414,7 +422,7 @@ impl Default for Settings {
             linsolve_pivot_pairs: true,
             linsolve_min_refinement_steps: 0,
             linsolve_max_refinement_steps: 10,
-            linsolve_residual_ratio_max: 1e-10,
+            linsolve_residual_ratio_max: 1e-9,
             linsolve_residual_ratio_singular: 1e-5,
             resto_penalty: 1000.0,
             resto_proximity_weight: 1.0,
