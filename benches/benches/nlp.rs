@@ -1,19 +1,26 @@
 //! The interior-point solver on the scalable problems of
 //! `apex_testproblems::scalable` at N = 1 000, 10 000, 100 000 intervals.
 //!
-//! Each benchmark is one full solve, with default settings for the
-//! brachistochrone and the adaptive `mu` rule for Bryson-Denham (whose
-//! iteration count is mesh independent only with that rule). The throughput
-//! is set to the number of iterations of that solve, so criterion's
-//! "elem/s" is iterations per second and its inverse the time per
-//! iteration, which must grow linearly with N.
+//! In the groups `bryson_denham` and `brachistochrone` each benchmark is
+//! one full solve, with default settings for the brachistochrone and the
+//! adaptive `mu` rule for Bryson-Denham (whose iteration count is mesh
+//! independent only with that rule). The throughput is set to the number of
+//! iterations of that solve, so criterion's "elem/s" is iterations per
+//! second; its inverse still carries the one-off work of a solve (setup,
+//! symbolic analysis, first touch of the factor's memory).
+//!
+//! The groups `bryson_denham_iteration` and `brachistochrone_iteration`
+//! time one interior-point iteration itself: the wall time of the steps
+//! after the first of each solve ([`apex_nlp::StepClock`]), summed over as
+//! many solves as criterion asks iterations for. This is the figure that
+//! must grow linearly with N.
 //!
 //! `cargo bench -p apex-benches --bench nlp`; `APEX_BENCH_N=10000` (a
 //! comma-separated list) restricts the sizes, e.g. for profiling.
 
 use std::time::Duration;
 
-use apex_nlp::{Nlp, Settings, Solution, solve};
+use apex_nlp::{Nlp, Settings, Solution, StepClock, solve, solve_with_observer};
 use apex_testproblems::scalable::{Brachistochrone, BrysonDenham};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
@@ -60,18 +67,65 @@ fn sizes() -> Vec<usize> {
     }
 }
 
-fn scalable(c: &mut Criterion) {
-    for (name, make) in [
+/// Wall time of `iters` steady iterations (the steps after each solve's
+/// first), taken from as many solves as that needs.
+fn steady_iterations(p: &dyn Nlp, s: &Settings, iters: u64) -> Duration {
+    let mut clock = StepClock::default();
+    let mut total = Duration::ZERO;
+    let mut done = 0;
+    while done < iters {
+        let sol = solve_with_observer(p, s, &mut clock).expect("valid problem");
+        assert!(sol.status.is_converged(), "{:?}", sol.status);
+        for &d in clock.steady(1).iter().take((iters - done) as usize) {
+            total += d;
+            done += 1;
+        }
+    }
+    total
+}
+
+/// Builds a scalable problem with `N` intervals.
+type Make = fn(usize) -> Box<dyn Nlp>;
+
+fn problems() -> [(&'static str, Make); 2] {
+    [
         (
             "bryson_denham",
-            (|n| Box::new(BrysonDenham::new(n)) as Box<dyn Nlp>) as fn(usize) -> Box<dyn Nlp>,
+            (|n| Box::new(BrysonDenham::new(n)) as Box<dyn Nlp>) as Make,
         ),
         ("brachistochrone", |n| Box::new(Brachistochrone::new(n))),
-    ] {
-        let mut settings = Settings::default();
-        if name == "bryson_denham" {
-            settings.mu_strategy = apex_nlp::MuStrategy::Adaptive;
+    ]
+}
+
+fn settings_for(name: &str) -> Settings {
+    let mut settings = Settings::default();
+    if name == "bryson_denham" {
+        settings.mu_strategy = apex_nlp::MuStrategy::Adaptive;
+    }
+    settings
+}
+
+fn per_iteration(c: &mut Criterion) {
+    for (name, make) in problems() {
+        let settings = settings_for(name);
+        let mut group = c.benchmark_group(format!("{name}_iteration"));
+        group.sample_size(10).warm_up_time(Duration::from_secs(1));
+        for n in sizes() {
+            let p = make(n);
+            if n >= 100_000 {
+                group.measurement_time(Duration::from_secs(30));
+            }
+            group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+                b.iter_custom(|iters| steady_iterations(p.as_ref(), &settings, iters))
+            });
         }
+        group.finish();
+    }
+}
+
+fn scalable(c: &mut Criterion) {
+    for (name, make) in problems() {
+        let settings = settings_for(name);
         let mut group = c.benchmark_group(name);
         group.sample_size(10).warm_up_time(Duration::from_secs(1));
         for n in sizes() {
@@ -94,6 +148,6 @@ criterion_group! {
     name = benches;
     // No plots: the plotters backend needs a system font this machine lacks.
     config = Criterion::default().without_plots();
-    targets = scalable
+    targets = scalable, per_iteration
 }
 criterion_main!(benches);

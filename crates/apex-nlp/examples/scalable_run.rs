@@ -7,8 +7,26 @@
 //! `TOL`, `RELAX` (`bound_relax_factor`), `THREADS` (`linsolve_threads`),
 //! `DC` (`reg_static_jacobian`), `NOPAIRS` (no `2 x 2` pivot pairs),
 //! `MONOTONE` / `ADAPTIVE` (`mu_strategy`), `MAXIT` (`max_iter`).
-use apex_nlp::{Nlp, Settings, solve};
+use std::time::Instant;
+
+use apex_nlp::{Nlp, Settings, StepClock, solve_with_observer};
 use apex_testproblems::scalable::{Brachistochrone, BrysonDenham};
+
+/// Median and mean of the steps after the first (which carries the first
+/// touch of the factor's memory), in milliseconds.
+fn steady_ms(clock: &StepClock) -> (f64, f64) {
+    let mut v: Vec<f64> = clock
+        .steady(1)
+        .iter()
+        .map(|d| 1e3 * d.as_secs_f64())
+        .collect();
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], mean)
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -59,7 +77,15 @@ fn main() {
             let j = p.optimal_objective();
             (Box::new(p), j)
         };
-        let sol = solve(p.as_ref(), &s).expect("setup");
+        let mut clock = StepClock::default();
+        let t0 = Instant::now();
+        let sol = solve_with_observer(p.as_ref(), &s, &mut clock).expect("setup");
+        let wall = t0.elapsed().as_secs_f64();
+        let (median, mean) = steady_ms(&clock);
+        let first = clock
+            .steps()
+            .first()
+            .map_or(f64::NAN, |d| 1e3 * d.as_secs_f64());
         let err = sol.objective - jstar;
         println!(
             "{which} N = {n}: {:?} iters {} J = {:.12} J* = {:.12} err = {:.3e} err*N^2 = {:.4} time {:.3} s ({:.2} ms/iter)",
@@ -71,6 +97,14 @@ fn main() {
             err * (n * n) as f64,
             sol.stats.total_time.as_secs_f64(),
             1e3 * sol.stats.total_time.as_secs_f64() / sol.iterations.max(1) as f64
+        );
+        println!(
+            "  wall {:.3} s (symbolic {:.1} ms); first step {:.2} ms; the others: median {:.3} ms, mean {:.3} ms",
+            wall,
+            1e3 * sol.stats.symbolic.time.as_secs_f64(),
+            first,
+            median,
+            mean
         );
     }
 }

@@ -192,7 +192,7 @@ mod step;
 
 pub use error::{SettingsError, SolverError};
 pub use kkt::cache::AnalysisCache;
-pub use observe::{Control, IterRecord, NoObserver, Observer, Printer, ProblemInfo};
+pub use observe::{Control, IterRecord, NoObserver, Observer, Printer, ProblemInfo, StepClock};
 pub use problem::{Dims, EvalError, Multipliers, Nlp};
 pub use settings::{MuStrategy, ScalingMethod, Settings};
 pub use solution::{CallStats, Solution, Statistics};

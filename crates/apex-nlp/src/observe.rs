@@ -2,6 +2,7 @@
 //! quantities of IPOPT's iteration summary (`intermediate_callback`).
 
 use std::io::Write;
+use std::time::{Duration, Instant};
 
 use crate::{Solution, Status};
 
@@ -111,6 +112,49 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
     fn on_finish(&mut self, solution: &Solution) {
         self.0.on_finish(solution);
         self.1.on_finish(solution);
+    }
+}
+
+/// Records the wall time of every step: from one iterate's report to the
+/// next (restoration iterations included).
+///
+/// Why: the solve's total time mixes one-off work (setup, the symbolic
+/// analysis, the first evaluations, the first factorisation touching the
+/// factor's memory) with the cost of an iteration, and only the latter
+/// should grow linearly with the problem's size. [`StepClock::steady`]
+/// leaves out the first steps; the `nlp` bench reports it per iteration.
+#[derive(Clone, Debug, Default)]
+pub struct StepClock {
+    last: Option<Instant>,
+    steps: Vec<Duration>,
+}
+
+impl StepClock {
+    /// The steps of the solve observed last, in order; empty before a solve.
+    pub fn steps(&self) -> &[Duration] {
+        &self.steps
+    }
+
+    /// The steps after the first `skip` (the warm-up of the solve).
+    pub fn steady(&self, skip: usize) -> &[Duration] {
+        &self.steps[skip.min(self.steps.len())..]
+    }
+}
+
+impl Observer for StepClock {
+    fn on_start(&mut self, _info: &ProblemInfo) {
+        self.steps.clear();
+        self.last = Some(Instant::now());
+    }
+    fn on_iter(&mut self, record: &IterRecord, _x: &[f64]) -> Control {
+        let now = Instant::now();
+        // Iteration 0's report closes the evaluation of the starting point,
+        // not a step.
+        if let (Some(t), true) = (self.last, record.iter > 0) {
+            self.steps.push(now - t);
+        }
+        self.last = Some(now);
+        Control::Continue
     }
 }
 

@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use apex_nlp::{
     Control, Dims, EvalError, IterRecord, Multipliers, Nlp, Observer, Settings, SolverError,
-    Status, solve, solve_with_observer,
+    Status, StepClock, solve, solve_with_observer,
 };
 
 /// A small dense problem given by closures, for the cases below.
@@ -577,6 +577,26 @@ fn observer_can_stop_and_limits_hold() {
     s.max_wall_time = Some(1e-9);
     let sol = solve(&p, &s).expect("setup");
     assert_eq!(sol.status, Status::TimeLimit);
+}
+
+#[test]
+fn step_clock_times_every_step_once() {
+    let p = apex_testproblems::hs::problem(71).expect("HS071");
+    let mut clock = StepClock::default();
+    let sol = solve_with_observer(&p, &settings(), &mut clock).expect("setup");
+    assert!(sol.status.is_converged());
+    assert_eq!(clock.steps().len(), sol.iterations as usize);
+    assert_eq!(clock.steady(1).len(), sol.iterations as usize - 1);
+    assert!(clock.steady(1000).is_empty());
+    let stepped: std::time::Duration = clock.steps().iter().sum();
+    assert!(
+        stepped <= sol.stats.total_time,
+        "{stepped:?} > {:?}",
+        sol.stats.total_time
+    );
+    // A second solve starts a new record.
+    let sol = solve_with_observer(&p, &settings(), &mut clock).expect("setup");
+    assert_eq!(clock.steps().len(), sol.iterations as usize);
 }
 
 #[test]
