@@ -24,10 +24,31 @@ impl From<EvalError> for EvalFailure {
 }
 
 fn finite(what: &str, v: &[f64]) -> Result<(), EvalFailure> {
+    if all_finite(v) {
+        return Ok(());
+    }
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(i) => Err(EvalFailure(format!("{what}[{i}] = {} is not finite", v[i]))),
     }
+}
+
+/// Whether every entry is finite (neither infinite nor NaN).
+///
+/// Why not `iter().all(is_finite)`: its early exit keeps the loop scalar,
+/// and the check runs over every Jacobian and Hessian value of every
+/// evaluation (on the lap problems about a million entries per
+/// iteration, on the thread that drives the solve). An entry is not
+/// finite exactly when its exponent bits are all ones; OR-ing that test
+/// over a block vectorises, and the block bounds the work after a bad
+/// entry.
+fn all_finite(v: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    v.chunks(1024).all(|block| {
+        block.iter().fold(0u64, |bad, x| {
+            bad | u64::from(x.to_bits() & EXPONENT == EXPONENT)
+        }) == 0
+    })
 }
 
 /// Counted, scaled access to the user's problem.
@@ -196,5 +217,26 @@ impl<'a> Evaluator<'a> {
         add(&mut into.gradient, &self.stats.gradient);
         add(&mut into.jacobian, &self.stats.jacobian);
         add(&mut into.hessian, &self.stats.hessian);
+    }
+}
+
+#[cfg(test)]
+mod finite_tests {
+    use super::{all_finite, finite};
+
+    #[test]
+    fn non_finite_entries_are_found_anywhere() {
+        let v: Vec<f64> = (0..3000).map(|i| (i as f64 - 1500.0) * 1e300).collect();
+        assert!(all_finite(&v) && finite("v", &v).is_ok());
+        assert!(all_finite(&[]) && all_finite(&[f64::MAX, f64::MIN_POSITIVE, -0.0, 5e-324]));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -f64::NAN] {
+            for at in [0, 1023, 1024, 2999] {
+                let mut w = v.clone();
+                w[at] = bad;
+                assert!(!all_finite(&w), "{bad} at {at}");
+                let err = finite("v", &w).expect_err("not finite");
+                assert!(err.0.contains(&format!("v[{at}]")), "{}", err.0);
+            }
+        }
     }
 }

@@ -294,34 +294,46 @@ impl Phase {
         let lay = &self.lay;
         let it = &self.it;
         let n = lay.n;
-        lay.residual(&self.cur.c, &it.w, &mut self.rc);
-        self.grad_lag[..n].copy_from_slice(&self.cur.grad);
-        kkt.jac_t_mv(&self.cur.jac, &it.y, &mut self.grad_lag[..n]);
-        for k in 0..lay.na {
-            self.grad_lag[n + k] = lay.aux_cost[k] + lay.aux_sign[k] * it.y[lay.aux_row[k]];
-        }
-        for (k, &j) in lay.lo_idx.iter().enumerate() {
-            self.grad_lag[j] -= it.zl[k];
-        }
-        for (k, &j) in lay.up_idx.iter().enumerate() {
-            self.grad_lag[j] += it.zu[k];
-        }
-        lay.slack_lo(&it.w, &mut self.s_lo);
-        lay.slack_up(&it.w, &mut self.s_up);
-        let mut compl: f64 = 0.0;
-        let mut min_compl = f64::INFINITY;
-        let mut sum_compl = 0.0;
-        for (s, z) in self
-            .s_lo
-            .iter()
-            .zip(&it.zl)
-            .chain(self.s_up.iter().zip(&it.zu))
-        {
-            let p = s * z;
-            compl = compl.max(p.abs());
-            min_compl = min_compl.min(p);
-            sum_compl += p;
-        }
+        // The dual residual (with its `J^T y`) and the primal residual with
+        // the slacks and complementarity read the iterate and write disjoint
+        // vectors: on large problems they run on the two cores, each with
+        // the arithmetic of the sequential pass.
+        let (grad_lag, cur) = (&mut self.grad_lag, &self.cur);
+        let mut dual = move || {
+            grad_lag[..n].copy_from_slice(&cur.grad);
+            kkt.jac_t_mv(&cur.jac, &it.y, &mut grad_lag[..n]);
+            for k in 0..lay.na {
+                grad_lag[n + k] = lay.aux_cost[k] + lay.aux_sign[k] * it.y[lay.aux_row[k]];
+            }
+            for (k, &j) in lay.lo_idx.iter().enumerate() {
+                grad_lag[j] -= it.zl[k];
+            }
+            for (k, &j) in lay.up_idx.iter().enumerate() {
+                grad_lag[j] += it.zu[k];
+            }
+            amax(grad_lag)
+        };
+        let (rc, s_lo, s_up) = (&mut self.rc, &mut self.s_lo, &mut self.s_up);
+        let mut primal = move || {
+            lay.residual(&cur.c, &it.w, rc);
+            lay.slack_lo(&it.w, s_lo);
+            lay.slack_up(&it.w, s_up);
+            let mut compl: f64 = 0.0;
+            let mut min_compl = f64::INFINITY;
+            let mut sum_compl = 0.0;
+            for (s, z) in s_lo.iter().zip(&it.zl).chain(s_up.iter().zip(&it.zu)) {
+                let p = s * z;
+                compl = compl.max(p.abs());
+                min_compl = min_compl.min(p);
+                sum_compl += p;
+            }
+            (compl, min_compl, sum_compl, amax(rc), asum(rc))
+        };
+        let (inf_du, (compl, min_compl, sum_compl, inf_pr, theta)) = if kkt.products_in_parallel() {
+            rayon::join(dual, primal)
+        } else {
+            (dual(), primal())
+        };
         let nb = it.zl.len() + it.zu.len();
         let sum_z = asum(&it.zl) + asum(&it.zu);
         let n_mult = nb + it.y.len();
@@ -335,12 +347,10 @@ impl Phase {
         } else {
             S_MAX.max(sum_z / nb as f64) / S_MAX
         };
-        let inf_pr = amax(&self.rc);
-        let inf_du = amax(&self.grad_lag);
         let e0 = (inf_du / s_d).max(inf_pr).max(compl / s_c);
         Residuals {
             inf_pr,
-            theta: asum(&self.rc),
+            theta,
             inf_du,
             compl,
             avg_compl: if nb == 0 { 0.0 } else { sum_compl / nb as f64 },

@@ -131,6 +131,8 @@ pub(crate) struct Kkt {
     /// Constraint rows eliminated in a `2 x 2` pivot with one of their
     /// variables (empty: none), which need no static regularisation.
     paired_rows: Vec<bool>,
+    /// The assembly split between two threads (`None`: sequential).
+    split: Option<SplitAssembly>,
     /// What the analysis was computed for and the value slot of every
     /// entry, to hand the analysis on ([`Kkt::into_kept`]); `None` when
     /// no cache was given or the analysis depends on values (pairs).
@@ -241,6 +243,66 @@ impl Block {
     }
 }
 
+/// A block's values and the `(position, slot)` list of one half.
+type Contributions<'a> = (&'a [f64], &'a [(u32, u32)]);
+
+/// [`Kkt::assemble`] on two threads: the value slots below `mid` are
+/// written by one, the others by the other, each half zeroed by its own
+/// thread. Every slot still receives its contributions in the sequential
+/// order (Hessian entries, then Jacobian entries, each in entry order), so
+/// the assembled values are the same bit for bit.
+#[derive(Debug)]
+struct SplitAssembly {
+    mid: usize,
+    /// `(position in the user's values, slot)` of the Hessian entries whose
+    /// slot is below `mid` (`[0]`) or not (`[1]`, slot less `mid`).
+    hess: [Vec<(u32, u32)>; 2],
+    /// The same for the Jacobian entries.
+    jac: [Vec<(u32, u32)>; 2],
+}
+
+impl SplitAssembly {
+    fn new(hess: &Block, jac: &Block, n_values: usize) -> Self {
+        let mid = n_values / 2;
+        let halves = |b: &Block| {
+            let mut h: [Vec<(u32, u32)>; 2] = [Vec::new(), Vec::new()];
+            let mut i = 0;
+            for &(start, len) in &b.runs {
+                for (k, &s) in (start..start + len).zip(&b.slot[i..i + len]) {
+                    // positions and slots fit in u32: `Block::new` checked them
+                    let k = k as u32;
+                    if (s as usize) < mid {
+                        h[0].push((k, s));
+                    } else {
+                        h[1].push((k, s - mid as u32));
+                    }
+                }
+                i += len;
+            }
+            h
+        };
+        Self {
+            mid,
+            hess: halves(hess),
+            jac: halves(jac),
+        }
+    }
+
+    /// Zeroes `out` (one half of the values) and adds this half's entries.
+    fn fill(out: &mut [f64], hess: Option<Contributions<'_>>, jac: Contributions<'_>) {
+        out.fill(0.0);
+        if let Some((vals, list)) = hess {
+            for &(k, s) in list {
+                out[s as usize] += vals[k as usize];
+            }
+        }
+        let (vals, list) = jac;
+        for &(k, s) in list {
+            out[s as usize] += vals[k as usize];
+        }
+    }
+}
+
 impl Kkt {
     /// Builds the pattern of `K` and runs the symbolic analysis (once per
     /// solve, or not at all when `cache` has it).
@@ -323,11 +385,18 @@ impl Kkt {
         stats
             .symbolic
             .record(t.elapsed().saturating_sub(evaluating));
+        let hess = Block::new(&hess_e, &slot)?;
+        let jac = Block::new(&jac_e, &slot)?;
+        let mut ldl = ldl;
+        let split = (factor.threads != 1
+            && hess.rc.len() + jac.rc.len() >= PARALLEL_PRODUCT_ENTRIES)
+            .then(|| SplitAssembly::new(&hess, &jac, ldl.values_mut().len()));
         Ok(Self {
             n,
             m,
-            hess: Block::new(&hess_e, &slot)?,
-            jac: Block::new(&jac_e, &slot)?,
+            hess,
+            jac,
+            split,
             diag_slot: slot[..dim].to_vec(),
             base_diag: if ldl.needs_base_diagonal() {
                 vec![0.0; dim]
@@ -382,13 +451,35 @@ impl Kkt {
     /// Writes the Hessian (`None`: zero) and Jacobian values (structure
     /// order) into `K`. Done once per matrix: the retries of the inertia
     /// correction change only the diagonal ([`Kkt::factor`]).
+    ///
+    /// On matrices as large as the products' split
+    /// ([`Kkt::products_in_parallel`]) the two halves of the value array are
+    /// zeroed and filled on two threads ([`SplitAssembly`]): it is a
+    /// scattered pass over every entry on the thread that drives the solve
+    /// while the other core would wait (on the Mugello Hermite-Simpson
+    /// matrices 577 000 entries, about 1 ms, 91 times per homotopy).
     pub fn assemble(&mut self, hess: Option<&[f64]>, jac: &[f64]) {
         let v = self.ldl.values_mut();
-        v.fill(0.0);
-        if let Some(hess) = hess {
-            self.hess.for_each_slot(hess, |h, s| v[s] += h);
+        if let Some(split) = &self.split {
+            let (lo, hi) = v.split_at_mut(split.mid);
+            let part = |i: usize| {
+                (
+                    hess.map(|h| (h, &split.hess[i][..])),
+                    (jac, &split.jac[i][..]),
+                )
+            };
+            let ((h0, j0), (h1, j1)) = (part(0), part(1));
+            rayon::join(
+                || SplitAssembly::fill(lo, h0, j0),
+                || SplitAssembly::fill(hi, h1, j1),
+            );
+        } else {
+            v.fill(0.0);
+            if let Some(hess) = hess {
+                self.hess.for_each_slot(hess, |h, s| v[s] += h);
+            }
+            self.jac.for_each_slot(jac, |a, s| v[s] += a);
         }
-        self.jac.for_each_slot(jac, |a, s| v[s] += a);
         // empty unless the backend needs it
         for (b, &s) in self.base_diag.iter_mut().zip(&self.diag_slot) {
             *b = v[s];
@@ -487,6 +578,40 @@ mod tests {
             jac_cols: vec![0, 1, 2, 1, 2, 3, 0, 3],
             hess_rows: vec![0, 1, 2, 2, 3, 3],
             hess_cols: vec![0, 0, 1, 2, 0, 3],
+        }
+    }
+
+    #[test]
+    fn split_assembly_writes_the_sequential_values_bit_for_bit() {
+        let s = setup();
+        let mut stats = Statistics::default();
+        let mut kkt = Kkt::sequential(&s, &mut stats);
+        let hess: Vec<f64> = (0..s.hess_rows.len())
+            .map(|k| 0.1 + 0.7 * k as f64)
+            .collect();
+        let jac: Vec<f64> = (0..s.jac_rows.len())
+            .map(|k| 1.0 / (1.0 + k as f64))
+            .collect();
+        for with_hess in [true, false] {
+            let h = with_hess.then_some(&hess[..]);
+            kkt.split = None;
+            kkt.assemble(h, &jac);
+            let sequential = kkt.ldl.values_mut().to_vec();
+            let n_values = sequential.len();
+            for n_split in [n_values, 2, 5] {
+                // `mid` at the middle of `n_split` values: every half, empty ones too
+                let split = SplitAssembly::new(&kkt.hess, &kkt.jac, n_split.min(n_values));
+                kkt.split = Some(split);
+                kkt.ldl.values_mut().fill(f64::NAN);
+                kkt.assemble(h, &jac);
+                let v = kkt.ldl.values_mut();
+                assert!(
+                    v.iter()
+                        .zip(&sequential)
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "{v:?} against {sequential:?}"
+                );
+            }
         }
     }
 
