@@ -10,6 +10,8 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use crate::problem::{EvalError, Nlp};
 use crate::solution::{CallStats, Statistics};
 
@@ -23,8 +25,21 @@ impl From<EvalError> for EvalFailure {
     }
 }
 
+/// Entries from which the passes over an evaluation's values (the
+/// finiteness check, the Jacobian's row scaling) run on the pool's
+/// threads: on the lap problems they are scattered or streaming passes on
+/// the thread that drives the solve while the other core would wait.
+const PARALLEL_ENTRIES: usize = 1 << 17;
+/// Entries per task of those passes.
+const CHUNK: usize = 1 << 14;
+
 fn finite(what: &str, v: &[f64]) -> Result<(), EvalFailure> {
-    if all_finite(v) {
+    let ok = if v.len() >= PARALLEL_ENTRIES {
+        v.par_chunks(CHUNK).all(all_finite)
+    } else {
+        all_finite(v)
+    };
+    if ok {
         return Ok(());
     }
     match v.iter().position(|x| !x.is_finite()) {
@@ -173,8 +188,17 @@ impl<'a> Evaluator<'a> {
     /// Scaled Jacobian values `s_c,i dg_i/dx_j` in structure order.
     pub fn jacobian(&mut self, x: &[f64], out: &mut [f64]) -> Result<(), EvalFailure> {
         self.jacobian_raw(x, out)?;
-        for (v, &i) in out.iter_mut().zip(&self.jac_rows) {
-            *v *= self.con_scale[i];
+        let scale = |vals: &mut [f64], rows: &[usize]| {
+            for (v, &i) in vals.iter_mut().zip(rows) {
+                *v *= self.con_scale[i];
+            }
+        };
+        if out.len() >= PARALLEL_ENTRIES {
+            out.par_chunks_mut(CHUNK)
+                .zip(self.jac_rows.par_chunks(CHUNK))
+                .for_each(|(vals, rows)| scale(vals, rows));
+        } else {
+            scale(out, &self.jac_rows);
         }
         Ok(())
     }
@@ -237,6 +261,15 @@ mod finite_tests {
                 let err = finite("v", &w).expect_err("not finite");
                 assert!(err.0.contains(&format!("v[{at}]")), "{}", err.0);
             }
+        }
+        // long enough for the parallel check
+        let mut long = vec![1.5; 3 * super::PARALLEL_ENTRIES];
+        assert!(finite("long", &long).is_ok());
+        for at in [0, super::PARALLEL_ENTRIES + 7, long.len() - 1] {
+            long[at] = f64::NAN;
+            let err = finite("long", &long).expect_err("not finite");
+            assert!(err.0.contains(&format!("long[{at}]")), "{}", err.0);
+            long[at] = 1.5;
         }
     }
 }
