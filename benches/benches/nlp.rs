@@ -76,6 +76,7 @@ fn steady_iterations(p: &dyn Nlp, s: &Settings, iters: u64) -> Duration {
     while done < iters {
         let sol = solve_with_observer(p, s, &mut clock).expect("valid problem");
         assert!(sol.status.is_converged(), "{:?}", sol.status);
+        assert!(!clock.steady(1).is_empty(), "a solve of one step");
         for &d in clock.steady(1).iter().take((iters - done) as usize) {
             total += d;
             done += 1;

@@ -243,6 +243,12 @@ impl Block {
     }
 }
 
+/// Whether passes over the kept entries of `W` and `J` are worth splitting
+/// over two threads ([`PARALLEL_PRODUCT_ENTRIES`]).
+fn large_enough_to_split(hess: &Block, jac: &Block) -> bool {
+    hess.rc.len() + jac.rc.len() >= PARALLEL_PRODUCT_ENTRIES
+}
+
 /// A block's values and the `(position, slot)` list of one half.
 type Contributions<'a> = (&'a [f64], &'a [(u32, u32)]);
 
@@ -388,8 +394,7 @@ impl Kkt {
         let hess = Block::new(&hess_e, &slot)?;
         let jac = Block::new(&jac_e, &slot)?;
         let mut ldl = ldl;
-        let split = (factor.threads != 1
-            && hess.rc.len() + jac.rc.len() >= PARALLEL_PRODUCT_ENTRIES)
+        let split = (factor.threads != 1 && large_enough_to_split(&hess, &jac))
             .then(|| SplitAssembly::new(&hess, &jac, ldl.values_mut().len()));
         Ok(Self {
             n,
@@ -546,7 +551,7 @@ impl Kkt {
     /// Whether the KKT products are large enough to split over two threads
     /// (below this a `rayon::join` costs more than it saves).
     pub fn products_in_parallel(&self) -> bool {
-        self.jac.rc.len() + self.hess.rc.len() >= PARALLEL_PRODUCT_ENTRIES
+        large_enough_to_split(&self.hess, &self.jac)
     }
 
     /// `out += J^T y`.

@@ -996,7 +996,6 @@ mod tests {
     use super::super::upper_pattern;
     use super::*;
 
-    /// Column counts by walking every row subtree (`O(nnz(L))`).
     /// The elimination tree by its definition: the parent of `j` is the
     /// first row below the diagonal of column `j` of `L`, whose pattern is
     /// column `j` of `A` merged with the patterns of `j`'s children.
@@ -1020,6 +1019,7 @@ mod tests {
         parent
     }
 
+    /// Column counts by walking every row subtree (`O(nnz(L))`).
     fn col_counts_naive(dim: usize, cp: &[usize], ri: &[usize], parent: &[usize]) -> Vec<usize> {
         let mut cc = vec![1usize; dim];
         let mut mark = vec![NONE; dim];
