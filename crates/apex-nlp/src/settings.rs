@@ -324,15 +324,20 @@ pub struct Settings {
     /// Maximum number of iterative-refinement steps. Default `10` (`max_refinement_steps`).
     pub linsolve_max_refinement_steps: u32,
     /// Refinement stops once the residual ratio is below this. Default
-    /// `1e-9`, ten times IPOPT's `residual_ratio_max`: apex factorises the
-    /// matrix with `-reg_static_jacobian = -1e-9` on the constraint rows
-    /// (IPOPT's pivoting solvers usually need no such shift), so the first
-    /// solve of a lap-time system often lands between `1e-10` and `1e-9`
-    /// and a refinement step against the shift bought nothing measurable:
-    /// on the robustness sweep (14 circuits, ST-DQ, battery on and off)
-    /// `1e-9` took 1639 / 1695 iterations against 1638 / 1701, every solve
-    /// converging to the same lap within 1e-4 s, with 166 triangular
-    /// solves on Mugello instead of 199 (docs/performance.md).
+    /// `1e-6` (IPOPT's `residual_ratio_max` is `1e-10`). apex factorises
+    /// without pivoting and with `-reg_static_jacobian = -1e-9` on the
+    /// constraint rows, so the first solve of a single-track lap-time
+    /// system has a residual ratio of about `1e-7 .. 1e-6` (growth in the
+    /// unpivoted factor), and a refinement step to `1e-9` or `1e-10` costs
+    /// a triangular solve and a product with the full system without
+    /// changing the iteration: such a direction is an inexact Newton step
+    /// whose relative residual (the forcing term) is at most `1e-6`. On
+    /// Mugello (ST-DQ homotopy) `1e-6` takes 93 triangular solves against
+    /// 166 at `1e-9`, the same 90 iterations and lap; on the robustness
+    /// sweep (14 circuits, battery on and off) 1650 / 1734 iterations
+    /// against 1639 / 1695, every solve converging to the same lap within
+    /// 2e-4 s, and 10 % less time in all; the Hock-Schittkowski count and
+    /// the scalable problems' iterates are unchanged (docs/performance.md).
     pub linsolve_residual_ratio_max: f64,
     /// A residual ratio above this after refinement counts as a singular
     /// matrix (the perturbation is increased). Default `1e-5` (`residual_ratio_singular`).
@@ -422,7 +427,7 @@ impl Default for Settings {
             linsolve_pivot_pairs: true,
             linsolve_min_refinement_steps: 0,
             linsolve_max_refinement_steps: 10,
-            linsolve_residual_ratio_max: 1e-9,
+            linsolve_residual_ratio_max: 1e-6,
             linsolve_residual_ratio_singular: 1e-5,
             resto_penalty: 1000.0,
             resto_proximity_weight: 1.0,

@@ -106,12 +106,15 @@ fn adaptive_mu_solves_large_instances_in_few_iterations() {
 /// the `2 x 2` pivots that pair each constraint row with a variable
 /// (`Settings::linsolve_pivot_pairs`): the paired rows need no static
 /// regularisation, so the solves need (almost) no refinement steps against
-/// it. Same optimum either way.
+/// it. Same optimum either way. Refinement runs to IPOPT's residual ratio
+/// of 1e-10 here: at apex's default of 1e-6 the first solves of both are
+/// mostly accepted as they are.
 #[test]
 fn pivot_pairs_spare_refinement_on_bryson_denham() {
     let p = BrysonDenham::new(1000);
-    let paired = solve(&p, &tight()).expect("setup");
     let mut s = tight();
+    s.linsolve_residual_ratio_max = 1e-10;
+    let paired = solve(&p, &s).expect("setup");
     s.linsolve_pivot_pairs = false;
     let single = solve(&p, &s).expect("setup");
     for sol in [&paired, &single] {
