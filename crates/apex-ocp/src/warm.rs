@@ -138,8 +138,13 @@ impl Samples {
     }
 
     /// Fills a starting point `z` of `model` at `s` (see the module docs).
+    /// When the samples hold every variable of `model`, all of `z` is
+    /// copied and the model's guess (the single track's solves a
+    /// quasi-steady trim per point) is skipped: it would be overwritten.
     pub fn guess(&self, model: &dyn VehicleModel, s: f64, road: &RoadPoint, z: &mut [f64]) {
-        model.guess(&self.kinematics_at(s), road, z);
+        if !self.has_every_variable_of(model) {
+            model.guess(&self.kinematics_at(s), road, z);
+        }
         if self.names.is_empty() {
             return;
         }
