@@ -115,8 +115,9 @@ fn build(
     scheme: Scheme,
 ) -> LapProblem {
     let m = model.clone();
+    let columns = samples.columns_of(m.as_ref());
     LapProblem::new(model.clone(), mesh.clone(), scheme, &|s, road, z| {
-        samples.guess(m.as_ref(), s, road, z)
+        samples.guess_with(m.as_ref(), &columns, s, road, z)
     })
     .expect("problem")
 }

@@ -217,8 +217,9 @@ fn stage_problem(
     start: &Samples,
 ) -> Result<LapProblem, OcpError> {
     let model = stage.model.clone();
+    let columns = start.columns_of(model.as_ref());
     LapProblem::new(stage.model.clone(), mesh.clone(), scheme, &|s, road, z| {
-        start.guess(model.as_ref(), s, road, z)
+        start.guess_with(model.as_ref(), &columns, s, road, z)
     })
 }
 

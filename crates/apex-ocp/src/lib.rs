@@ -30,4 +30,4 @@ pub use mesh::{Frame, Mesh};
 pub use problem::{LapProblem, NamedMultipliers, RowKind};
 pub use scheme::Scheme;
 pub use trajectory::Trajectory;
-pub use warm::Samples;
+pub use warm::{Columns, Samples};

@@ -86,15 +86,25 @@ impl Samples {
         self.length
     }
 
+    /// Where each state and control of `model` (in the model's order) is
+    /// held in the samples; computed once per problem, for
+    /// [`Samples::guess_with`].
+    pub fn columns_of(&self, model: &dyn VehicleModel) -> Columns {
+        Columns(
+            model
+                .states()
+                .iter()
+                .chain(model.controls())
+                .map(|v| self.names.iter().position(|&n| n == v.name))
+                .collect(),
+        )
+    }
+
     /// Whether the samples hold every state and control of `model` (they
     /// come from a solve of a model with all of them), so that a start
     /// from them copies every variable instead of guessing some.
     pub fn has_every_variable_of(&self, model: &dyn VehicleModel) -> bool {
-        model
-            .states()
-            .iter()
-            .chain(model.controls())
-            .all(|v| self.names.contains(&v.name))
+        self.columns_of(model).every()
     }
 
     /// The two samples around `s` and the weight of the second.
@@ -138,23 +148,47 @@ impl Samples {
     }
 
     /// Fills a starting point `z` of `model` at `s` (see the module docs).
-    /// When the samples hold every variable of `model`, all of `z` is
-    /// copied and the model's guess (the single track's solves a
-    /// quasi-steady trim per point) is skipped: it would be overwritten.
     pub fn guess(&self, model: &dyn VehicleModel, s: f64, road: &RoadPoint, z: &mut [f64]) {
-        if !self.has_every_variable_of(model) {
+        self.guess_with(model, &self.columns_of(model), s, road, z);
+    }
+
+    /// [`Samples::guess`] with `model`'s columns from
+    /// [`Samples::columns_of`]. When the samples hold every variable, all
+    /// of `z` is copied and the model's guess (the single track's solves a
+    /// quasi-steady trim per point) is skipped: it would be overwritten.
+    pub fn guess_with(
+        &self,
+        model: &dyn VehicleModel,
+        columns: &Columns,
+        s: f64,
+        road: &RoadPoint,
+        z: &mut [f64],
+    ) {
+        if !columns.every() {
             model.guess(&self.kinematics_at(s), road, z);
         }
         if self.names.is_empty() {
             return;
         }
         let (i0, i1, w) = self.bracket(s);
-        for (c, var) in model.states().iter().chain(model.controls()).enumerate() {
-            if let Some(k) = self.names.iter().position(|&n| n == var.name) {
+        for (c, k) in columns.0.iter().enumerate() {
+            if let Some(k) = *k {
                 let (a, b) = (self.values[i0][k], self.values[i1][k]);
                 z[c] = a + w * (b - a);
             }
         }
+    }
+}
+
+/// The sample column of each state and control of a model (`None`: not
+/// sampled), from [`Samples::columns_of`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Columns(Vec<Option<usize>>);
+
+impl Columns {
+    /// Whether every variable is sampled.
+    pub fn every(&self) -> bool {
+        self.0.iter().all(Option::is_some)
     }
 }
 
