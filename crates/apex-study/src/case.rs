@@ -64,22 +64,36 @@ impl ModelChoice {
         self != ModelChoice::PointMass
     }
 
-    /// The homotopy used when a manifest gives none: quasi-steady-state
-    /// guess, then every model up to this one; the d-q model is solved
-    /// first with wide smoothing ([`Stage::WideSmoothing`]). On the 28
-    /// solves of the README's robustness table that continuation took the
-    /// homotopies from 2927 to 1638 iterations in all with the battery on
-    /// and from 2056 to 1701 off, every solve converging.
+    /// The homotopy used when a manifest gives none: the quasi-steady-state
+    /// guess, the point mass, then the model itself; the d-q model is
+    /// solved first with wide smoothing ([`Stage::WideSmoothing`]).
+    ///
+    /// The constant-efficiency model is a stage only of its own homotopy
+    /// (`--model st-ce`) or of one asked for by name: as a step between the
+    /// point mass and the d-q model it cost more than it saved. On the 28
+    /// solves of the README's robustness table (14 circuits, battery on
+    /// and off, ds = 5 m, one solve after the other in turn with the
+    /// chain through st-ce) `qss, pm, st-dq-wide, st-dq` took 2781
+    /// iterations in all against 3384 and 51.8 s against 65.9 s, every
+    /// solve converging to the same lap within 3e-4 s (25 of the 28
+    /// faster; bench-a with the battery on, Catalunya and the Nuerburgring
+    /// with it off slower). Without the point mass too (`qss, st-dq-wide,
+    /// st-dq`) Mugello and Monza took about as long as through st-ce.
+    /// (The wide smoothing stage, measured when the chain still went
+    /// through st-ce, took those homotopies from 2927 to 1638 iterations
+    /// in all with the battery on and from 2056 to 1701 off.)
     pub fn default_homotopy(self) -> Vec<Stage> {
         let mut stages = vec![Stage::Qss];
-        stages.extend(
-            Self::ALL
-                .into_iter()
-                .take_while(|&m| m <= self)
-                .map(Stage::Model),
-        );
-        if self == ModelChoice::SingleTrackDq {
-            stages.insert(stages.len() - 1, Stage::WideSmoothing(self));
+        match self {
+            ModelChoice::PointMass => stages.push(Stage::Model(self)),
+            ModelChoice::SingleTrackConstantEfficiency => {
+                stages.extend([Stage::Model(ModelChoice::PointMass), Stage::Model(self)])
+            }
+            ModelChoice::SingleTrackDq => stages.extend([
+                Stage::Model(ModelChoice::PointMass),
+                Stage::WideSmoothing(self),
+                Stage::Model(self),
+            ]),
         }
         stages
     }
@@ -387,13 +401,21 @@ mod tests {
     }
 
     #[test]
-    fn default_homotopy_climbs_to_the_model() {
+    fn default_homotopy_goes_from_the_point_mass_to_the_model() {
         let names: Vec<_> = ModelChoice::SingleTrackDq
             .default_homotopy()
             .iter()
             .map(|s| s.name())
             .collect();
-        assert_eq!(names, ["qss", "pm", "st-ce", "st-dq-wide", "st-dq"]);
+        assert_eq!(names, ["qss", "pm", "st-dq-wide", "st-dq"]);
+        assert_eq!(
+            ModelChoice::SingleTrackConstantEfficiency.default_homotopy(),
+            [
+                Stage::Qss,
+                Stage::Model(ModelChoice::PointMass),
+                Stage::Model(ModelChoice::SingleTrackConstantEfficiency)
+            ]
+        );
         assert_eq!(
             ModelChoice::PointMass.default_homotopy(),
             [Stage::Qss, Stage::Model(ModelChoice::PointMass)]

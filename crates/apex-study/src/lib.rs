@@ -62,7 +62,7 @@
 //! [model]
 //! name = "st-dq"                 # required: "pm" | "st-ce" | "st-dq"
 //! battery = "on"                 # "on" | "off"; default on, off for pm (pm has no battery)
-//! homotopy = ["qss", "pm", "st-ce", "st-dq-wide", "st-dq"]  # the default for st-dq
+//! homotopy = ["qss", "pm", "st-dq-wide", "st-dq"]  # the default for st-dq
 //!
 //! [solver]                       # options of the NLP solver, checked by the runner
 //! tol = 1e-8

@@ -395,7 +395,7 @@ mod tests {
         let mut c = cfg();
         let case = c.finish("a").unwrap();
         assert!(case.battery);
-        assert_eq!(case.homotopy.len(), 5);
+        assert_eq!(case.homotopy.len(), 4);
         c.set("model.name", &Value::from("pm"), &dir()).unwrap();
         let case = c.finish("a").unwrap();
         assert!(!case.battery);

@@ -245,9 +245,9 @@ fn the_summary_compares_with_the_reference_and_records_the_speedup() {
     assert_eq!(on.parameters.len(), 0);
     assert_eq!(off.parameters[0].path, "model.battery");
     assert_eq!(off.parameters[0].value, serde_json::json!("off"));
-    assert_eq!(on.stages.len(), 5);
-    assert_eq!(on.stages[3].name, "st-dq-wide");
-    assert_eq!(on.stages[4].name, "st-dq");
+    assert_eq!(on.stages.len(), 4);
+    assert_eq!(on.stages[2].name, "st-dq-wide");
+    assert_eq!(on.stages[3].name, "st-dq");
     assert_eq!(on.zigzag.len(), 4);
     assert_eq!(
         on.trajectory.as_deref(),

@@ -37,9 +37,9 @@ pub struct SolveArgs {
     /// the car's tables, e.g. `[battery]\ncapacity_ah = 20.0`).
     #[arg(long)]
     vehicle: Option<PathBuf>,
-    /// Homotopy stages, comma separated (default: qss and every model up to
-    /// --model, with st-dq-wide, the d-q model at twenty times the smoothing,
-    /// before st-dq).
+    /// Homotopy stages, comma separated (default: qss, pm, then --model;
+    /// for st-dq first st-dq-wide, the d-q model at twenty times the
+    /// smoothing: qss,pm,st-dq-wide,st-dq).
     #[arg(long, value_delimiter = ',')]
     homotopy: Option<Vec<String>>,
     /// Solver settings as TOML (the `[solver]` table of a manifest).
