@@ -135,7 +135,11 @@ pub struct HomotopyOptions {
     /// and 7.4 % (off) fewer iterations, with the same laps (`1e-2`: 7.6 %,
     /// `3e-3`: 4.5 %, battery on). As the last stage (`--model st-ce`) it
     /// neither gains nor loses (1152 iterations against 1147 on five
-    /// circuits).
+    /// circuits). For the wide d-q stage straight after the point mass
+    /// (apex-study's default homotopy) `1e-3` is as good as any: the 28
+    /// solves of the README's robustness table took 1386 / 1395
+    /// iterations (battery on / off) against 1476 / 1415 at `1e-2`, 1443
+    /// / 1412 at `3e-3` and 1384 / 1349 at `3e-4`.
     pub warm_mu_init_guessed: f64,
     /// Carry constraint and bound multipliers between stages.
     pub carry_multipliers: bool,

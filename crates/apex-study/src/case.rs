@@ -132,7 +132,12 @@ pub enum Stage {
 /// [`Stage::WideSmoothing`] stage smooths the one-way efficiencies. On the
 /// 28 solves of the README's robustness table (iterations in all, battery
 /// on / off): 10 (5 kW) 1884 / 1776, 20 (10 kW) 1638 / 1701, 40 (20 kW)
-/// 1646 / 1654; 20 is the narrower of the two best.
+/// 1646 / 1654; 20 is the narrower of the two best. With the homotopy
+/// straight from the point mass (`qss, pm, st-dq-wide, st-dq`, the
+/// default since the constant-efficiency stage left it): 10: 1601 / 1406,
+/// 20: 1386 / 1395, 40: 1353 / 1371, 80: 1526 / 1449, every solve
+/// converging; 40's 2 % fewer iterations are within the counts' chaotic
+/// spread, so 20 stays.
 pub const WIDE_SMOOTHING_FACTOR: f64 = 20.0;
 
 impl Stage {
