@@ -153,6 +153,11 @@ pub struct HomotopyOptions {
     /// this and the complementarity below `tol_compl_inf` (`1e-4`). On the
     /// 14 circuits this took 42 % fewer iterations than solving every
     /// stage to `1e-8` (Hermite-Simpson, battery on), with the same laps.
+    /// With apex-study's default homotopy, where the point mass is the
+    /// only intermediate stage, the 28 solves of the README's robustness
+    /// table took 1386 / 1395 iterations (battery on / off) against 1359 /
+    /// 1379 at `1e-2`, 1385 / 1393 at `3e-3` and 1388 / 1398 at `3e-4`:
+    /// flat.
     pub intermediate_tol: Option<f64>,
     /// Barrier parameter at which a stage begins after a stage solved to
     /// the final tolerance ([`Stage::converge`]) with the same variables.
