@@ -148,6 +148,9 @@ impl Samples {
     }
 
     /// Fills a starting point `z` of `model` at `s` (see the module docs).
+    /// Maps the model's variables to the sample columns on every call; a
+    /// loop over a problem's points maps them once ([`Samples::columns_of`])
+    /// and calls [`Samples::guess_with`].
     pub fn guess(&self, model: &dyn VehicleModel, s: f64, road: &RoadPoint, z: &mut [f64]) {
         self.guess_with(model, &self.columns_of(model), s, road, z);
     }

@@ -69,31 +69,27 @@ impl ModelChoice {
     /// solved first with wide smoothing ([`Stage::WideSmoothing`]).
     ///
     /// The constant-efficiency model is a stage only of its own homotopy
-    /// (`--model st-ce`) or of one asked for by name: as a step between the
-    /// point mass and the d-q model it cost more than it saved. On the 28
-    /// solves of the README's robustness table (14 circuits, battery on
-    /// and off, ds = 5 m, one solve after the other in turn with the
-    /// chain through st-ce) `qss, pm, st-dq-wide, st-dq` took 2781
-    /// iterations in all against 3384 and 51.8 s against 65.9 s, every
-    /// solve converging to the same lap within 3e-4 s (25 of the 28
-    /// faster; bench-a with the battery on, Catalunya and the Nuerburgring
-    /// with it off slower). Without the point mass too (`qss, st-dq-wide,
-    /// st-dq`) Mugello and Monza took about as long as through st-ce.
-    /// (The wide smoothing stage, measured when the chain still went
-    /// through st-ce, took those homotopies from 2927 to 1638 iterations
-    /// in all with the battery on and from 2056 to 1701 off.)
+    /// (`--model st-ce`) or of one that names it: between the point mass
+    /// and the d-q model it cost more than it saved. On the 28 solves of
+    /// the README's robustness table (14 circuits, battery on and off, ds
+    /// = 5 m; `apex solve --track T --battery B` against the same with
+    /// `--homotopy qss,pm,st-ce,st-dq-wide,st-dq`, solve by solve in turn)
+    /// `qss, pm, st-dq-wide, st-dq` took 2781 iterations in all against
+    /// 3384 and 51.8 s against 65.9 s, every solve converging to the same
+    /// lap within 3e-4 s (25 of the 28 faster; bench-a with the battery
+    /// on, Catalunya and the Nuerburgring with it off slower). Without the
+    /// point mass too (`qss, st-dq-wide, st-dq`) Mugello and Monza took
+    /// about as long as through st-ce. The wide stage itself, measured
+    /// when the chain still went through st-ce, took those homotopies from
+    /// 2927 to 1638 iterations in all with the battery on and from 2056 to
+    /// 1701 off.
     pub fn default_homotopy(self) -> Vec<Stage> {
-        let mut stages = vec![Stage::Qss];
-        match self {
-            ModelChoice::PointMass => stages.push(Stage::Model(self)),
-            ModelChoice::SingleTrackConstantEfficiency => {
-                stages.extend([Stage::Model(ModelChoice::PointMass), Stage::Model(self)])
-            }
-            ModelChoice::SingleTrackDq => stages.extend([
-                Stage::Model(ModelChoice::PointMass),
-                Stage::WideSmoothing(self),
-                Stage::Model(self),
-            ]),
+        let mut stages = vec![Stage::Qss, Stage::Model(ModelChoice::PointMass)];
+        if self == ModelChoice::SingleTrackDq {
+            stages.push(Stage::WideSmoothing(self));
+        }
+        if self != ModelChoice::PointMass {
+            stages.push(Stage::Model(self));
         }
         stages
     }
