@@ -65,8 +65,8 @@ impl ModelChoice {
     }
 
     /// The homotopy used when a manifest gives none: the quasi-steady-state
-    /// guess, the point mass, then the model itself; the d-q model is
-    /// solved first with wide smoothing ([`Stage::WideSmoothing`]).
+    /// guess, the point mass, then the model itself; a single-track model
+    /// is solved first with wide smoothing ([`Stage::WideSmoothing`]).
     ///
     /// The constant-efficiency model is a stage only of its own homotopy
     /// (`--model st-ce`) or of one that names it: between the point mass
@@ -82,14 +82,16 @@ impl ModelChoice {
     /// about as long as through st-ce. The wide stage itself, measured
     /// when the chain still went through st-ce, took those homotopies from
     /// 2927 to 1638 iterations in all with the battery on and from 2056 to
-    /// 1701 off.
+    /// 1701 off. For the constant-efficiency model's own homotopy (`apex
+    /// solve --track T --model st-ce --battery B` against the same with
+    /// `--homotopy qss,pm,st-ce-wide,st-ce`, solve by solve in turn, at
+    /// db5c9ce) the wide stage took the 14 battery-on solves from 3008 to
+    /// 1464 iterations and the battery-off ones from 1581 to 1411, every
+    /// solve converging to the same lap within 4e-4 s.
     pub fn default_homotopy(self) -> Vec<Stage> {
         let mut stages = vec![Stage::Qss, Stage::Model(ModelChoice::PointMass)];
-        if self == ModelChoice::SingleTrackDq {
-            stages.push(Stage::WideSmoothing(self));
-        }
         if self != ModelChoice::PointMass {
-            stages.push(Stage::Model(self));
+            stages.extend([Stage::WideSmoothing(self), Stage::Model(self)]);
         }
         stages
     }
@@ -414,6 +416,7 @@ mod tests {
             [
                 Stage::Qss,
                 Stage::Model(ModelChoice::PointMass),
+                Stage::WideSmoothing(ModelChoice::SingleTrackConstantEfficiency),
                 Stage::Model(ModelChoice::SingleTrackConstantEfficiency)
             ]
         );

@@ -9,9 +9,10 @@
 //! same computation.
 //!
 //! A case warm-started from another case's outcome (an ensemble member from
-//! its nominal case) skips the lower-fidelity stages: it starts the final
-//! model from the reference's solution, and from its multipliers when the
-//! mesh, scheme and model agree.
+//! its nominal case) skips the lower-fidelity stages: it starts from the
+//! reference's solution, and from its multipliers when the mesh, scheme and
+//! model agree, at its homotopy's last stage, or at the wide-smoothing stage
+//! before it when there is one (`warm_stages`).
 
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -56,9 +57,10 @@ struct Prepared {
 pub struct ApexRunner {
     sinks: Option<Arc<dyn SinkFactory>>,
     /// The last finished case's symbolic analysis of its final stage,
-    /// handed to warm-started cases (ensemble members), whose only stage
-    /// has that KKT pattern when mesh, scheme and model agree (the solver
-    /// checks): one analysis fewer per member, the same iterates.
+    /// handed to warm-started cases (ensemble members), whose stages (the
+    /// model, with its wide-smoothing stage first) have that KKT pattern
+    /// when mesh, scheme and model agree (the solver checks): one analysis
+    /// fewer per member, the same iterates.
     analysis: Arc<Mutex<Option<Arc<AnalysisCache>>>>,
 }
 
@@ -318,6 +320,27 @@ fn prepare(case: &Case) -> Result<Prepared, StudyError> {
     })
 }
 
+/// The stages a warm-started case solves from its reference's solution:
+/// the last one, and the wide-smoothing stage before it if the homotopy
+/// has one (the only stages `prepare` marks `converge`). A nearby
+/// problem's optimum is no shortcut to the sharp problem's: started at the
+/// warm `mu` the last stage retraces most of its barrier path (docs/
+/// performance.md). Through the wide stage, at db5c9ce (`apex run
+/// experiments/X.toml`, the three manifests with warm-started members, one
+/// spell): sensitivity 1366 iterations and 35 s of wall time against 3726
+/// and 102 s from the last stage alone, fidelity 795 / 11 s against 1123 /
+/// 19 s, mesh 906 / 38 s against 1326 / 51 s; every member converged, to
+/// the same lap within 1e-4 s, five of them to a faster one by 3-5e-4 s.
+fn warm_stages(stages: &[apex_ocp::Stage]) -> &[apex_ocp::Stage] {
+    let n = stages.len();
+    let from = if n >= 2 && stages[n - 2].converge {
+        n - 2
+    } else {
+        n - 1
+    };
+    &stages[from..]
+}
+
 /// The quasi-steady-state lap on the reference line as the first guess.
 fn qss_start(prep: &Prepared) -> Result<(Samples, StageReport), String> {
     let clock = Instant::now();
@@ -405,7 +428,8 @@ impl ApexRunner {
                     }
                 ));
                 let mult = carry.then_some(&w.multipliers);
-                (w.samples.clone(), mult, Vec::new(), vec![final_stage])
+                let stages = warm_stages(&prep.stages).to_vec();
+                (w.samples.clone(), mult, Vec::new(), stages)
             }
             None if prep.qss => {
                 let (samples, report) = qss_start(&prep)?;
@@ -517,5 +541,56 @@ impl CaseRunner for ApexRunner {
             Ok(outcome) => outcome,
             Err(reason) => CaseOutcome::failed(reason),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn case(model: ModelChoice, homotopy: &[&str]) -> Case {
+        Case {
+            name: "warm".into(),
+            track: concat!(env!("CARGO_MANIFEST_DIR"), "/../../tracks/oval.toml").into(),
+            car: toml::Table::new(),
+            model,
+            battery: true,
+            ds_m: 10.0,
+            scheme: "hermite-simpson".into(),
+            solver: toml::Table::new(),
+            homotopy: homotopy
+                .iter()
+                .map(|n| Stage::from_name(n).expect("a stage name"))
+                .collect(),
+            warm_start_from: None,
+        }
+    }
+
+    fn warm_names(case: &Case) -> Vec<String> {
+        let prep = prepare(case).expect("a valid case");
+        warm_stages(&prep.stages)
+            .iter()
+            .map(|s| s.name.clone())
+            .collect()
+    }
+
+    #[test]
+    fn warm_starts_begin_at_the_wide_stage_before_the_last() {
+        let dq = ModelChoice::SingleTrackDq;
+        let ce = ModelChoice::SingleTrackConstantEfficiency;
+        let pm = ModelChoice::PointMass;
+        let default = |m: ModelChoice| -> Vec<String> {
+            let names: Vec<&str> = m.default_homotopy().iter().map(|s| s.name()).collect();
+            warm_names(&case(m, &names))
+        };
+        assert_eq!(default(dq), ["st-dq-wide", "st-dq"]);
+        assert_eq!(default(ce), ["st-ce-wide", "st-ce"]);
+        assert_eq!(default(pm), ["pm"]);
+        // A wide stage of another model is not refined into the last one.
+        assert_eq!(
+            warm_names(&case(dq, &["qss", "pm", "st-ce-wide", "st-dq"])),
+            ["st-dq"]
+        );
+        assert_eq!(warm_names(&case(dq, &["st-dq"])), ["st-dq"]);
     }
 }

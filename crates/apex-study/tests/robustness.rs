@@ -1,7 +1,8 @@
 //! The full model (ST-DQ) converges from the default homotopy, with the
 //! default scheme and solver settings and no per-track tuning, on a few of
 //! the circuits in `../shared/tracks/` (the README's robustness table covers
-//! all of them: `apex solve --track T --battery on|off --json F`). Each
+//! all of them: `apex solve --track T --battery on|off --json F`), and so
+//! does the constant-efficiency model from its own (`--model st-ce`). Each
 //! solution passes the checks every result must: converged, finite lap time
 //! within 1 % of the value measured when the test was written, a small constraint violation, and a
 //! state of charge closing the lap.
@@ -20,9 +21,12 @@ fn track(file: &str) -> PathBuf {
 }
 
 fn solve(file: &str, battery: bool, lap_range: (f64, f64)) {
-    let model = ModelChoice::SingleTrackDq;
+    solve_model(ModelChoice::SingleTrackDq, file, battery, lap_range);
+}
+
+fn solve_model(model: ModelChoice, file: &str, battery: bool, lap_range: (f64, f64)) {
     let case = Case {
-        name: format!("{file}-{}", if battery { "on" } else { "off" }),
+        name: format!("{model}-{file}-{}", if battery { "on" } else { "off" }),
         track: track(file),
         car: toml::Table::new(),
         model,
@@ -81,4 +85,15 @@ fn mugello_battery_off() {
 fn catalunya_battery_on() {
     // Measured 136.680 s.
     solve("Catalunya.csv", true, (135.3, 138.1));
+}
+
+#[test]
+fn mugello_constant_efficiency_battery_on() {
+    // Measured 142.029 s (`qss, pm, st-ce-wide, st-ce`).
+    solve_model(
+        ModelChoice::SingleTrackConstantEfficiency,
+        "Mugello.kappa.csv",
+        true,
+        (140.6, 143.5),
+    );
 }

@@ -38,8 +38,8 @@ pub struct SolveArgs {
     #[arg(long)]
     vehicle: Option<PathBuf>,
     /// Homotopy stages, comma separated (default: qss, pm, then --model;
-    /// for st-dq first st-dq-wide, the d-q model at twenty times the
-    /// smoothing: qss,pm,st-dq-wide,st-dq).
+    /// for st-ce and st-dq first the model at twenty times the smoothing:
+    /// qss,pm,st-dq-wide,st-dq and qss,pm,st-ce-wide,st-ce).
     #[arg(long, value_delimiter = ',')]
     homotopy: Option<Vec<String>>,
     /// Solver settings as TOML (the `[solver]` table of a manifest).
