@@ -5,6 +5,9 @@
 //! the model evaluated at every collocation point and the values
 //! assembled).
 //!
+//! The full group also times an ensemble member warm-started from the
+//! nominal solve (`st-dq-warm-member`).
+//!
 //! `cargo bench -p apex-benches --bench lap` (filter e.g. `-- nlp_calls`;
 //! `APEX_BENCH_SOLVER='linsolve_threads = 1'` passes solver options, here
 //! the sequential factorisation).
@@ -84,6 +87,23 @@ fn laps(c: &mut Criterion) {
             b.iter(|| solve(&dq))
         });
     }
+    // An ensemble member: the car 50 kg heavier, warm-started from the
+    // nominal car's solution as `apex run` does (the wide-smoothing stage,
+    // then the model; the reference's analysis reused).
+    let runner = ApexRunner::new();
+    let nominal = case(ModelChoice::SingleTrackDq, true, "hermite-simpson");
+    let reference = runner.run(&nominal, None);
+    assert!(reference.status.is_converged(), "{}", reference.status);
+    let mut heavier = nominal.clone();
+    heavier.name = "mass-1100".into();
+    heavier.car = "chassis.mass_kg = 1100.0".parse().expect("car overrides");
+    group.bench_function("st-dq-warm-member/hermite-simpson", |b| {
+        b.iter(|| {
+            let outcome = runner.run(&heavier, Some(&reference));
+            assert!(outcome.status.is_converged(), "{}", outcome.status);
+            outcome.lap_time_s
+        })
+    });
     group.finish();
 }
 
