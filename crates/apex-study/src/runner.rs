@@ -399,19 +399,17 @@ impl ApexRunner {
     fn solve(&self, case: &Case, warm: Option<&CaseOutcome>) -> Result<CaseOutcome, String> {
         let prep = prepare(case).map_err(|e| e.to_string())?;
         let clock = Instant::now();
-        let final_stage = prep
+        let final_model = prep
             .stages
             .last()
             .expect("prepare checks the last stage")
-            .clone();
+            .model
+            .name()
+            .to_string();
         let warm = warm
             .and_then(|o| o.warm_start.as_ref())
             .and_then(|w| w.downcast_ref::<LapWarmStart>());
-        let signature = (
-            prep.mesh.intervals(),
-            prep.scheme,
-            final_stage.model.name().to_string(),
-        );
+        let signature = (prep.mesh.intervals(), prep.scheme, final_model);
         let mut notes = Vec::new();
         let (start, multipliers, prior, stages) = match warm {
             Some(w) => {
@@ -548,7 +546,7 @@ impl CaseRunner for ApexRunner {
 mod tests {
     use super::*;
 
-    fn case(model: ModelChoice, homotopy: &[&str]) -> Case {
+    fn case(model: ModelChoice, homotopy: Vec<Stage>) -> Case {
         Case {
             name: "warm".into(),
             track: concat!(env!("CARGO_MANIFEST_DIR"), "/../../tracks/oval.toml").into(),
@@ -558,10 +556,7 @@ mod tests {
             ds_m: 10.0,
             scheme: "hermite-simpson".into(),
             solver: toml::Table::new(),
-            homotopy: homotopy
-                .iter()
-                .map(|n| Stage::from_name(n).expect("a stage name"))
-                .collect(),
+            homotopy,
             warm_start_from: None,
         }
     }
@@ -579,18 +574,18 @@ mod tests {
         let dq = ModelChoice::SingleTrackDq;
         let ce = ModelChoice::SingleTrackConstantEfficiency;
         let pm = ModelChoice::PointMass;
-        let default = |m: ModelChoice| -> Vec<String> {
-            let names: Vec<&str> = m.default_homotopy().iter().map(|s| s.name()).collect();
-            warm_names(&case(m, &names))
-        };
+        let default = |m: ModelChoice| warm_names(&case(m, m.default_homotopy()));
         assert_eq!(default(dq), ["st-dq-wide", "st-dq"]);
         assert_eq!(default(ce), ["st-ce-wide", "st-ce"]);
         assert_eq!(default(pm), ["pm"]);
         // A wide stage of another model is not refined into the last one.
-        assert_eq!(
-            warm_names(&case(dq, &["qss", "pm", "st-ce-wide", "st-dq"])),
-            ["st-dq"]
-        );
-        assert_eq!(warm_names(&case(dq, &["st-dq"])), ["st-dq"]);
+        let other_wide = vec![
+            Stage::Qss,
+            Stage::Model(pm),
+            Stage::WideSmoothing(ce),
+            Stage::Model(dq),
+        ];
+        assert_eq!(warm_names(&case(dq, other_wide)), ["st-dq"]);
+        assert_eq!(warm_names(&case(dq, vec![Stage::Model(dq)])), ["st-dq"]);
     }
 }
