@@ -73,11 +73,20 @@ pub enum RowKind {
 
 /// Multipliers keyed by (is path row, defect group or point, name) for
 /// constraints and by (block, name) for variable bounds.
+///
+/// Kept as lists: every converged case keeps one for the cases that may
+/// start from it, and most never do, so the lookup maps are built only
+/// when another problem reads them ([`LapProblem::warm_multipliers`]).
 #[derive(Clone, Debug, Default)]
 pub struct NamedMultipliers {
-    rows: HashMap<(bool, usize, &'static str), f64>,
-    bounds: HashMap<(usize, &'static str), (f64, f64)>,
+    rows: Vec<(RowKey, f64)>,
+    bounds: Vec<(VarKey, (f64, f64))>,
 }
+
+/// A constraint row's name: (is path row, defect group or point, name).
+type RowKey = (bool, usize, &'static str);
+/// A variable's name: (block, name).
+type VarKey = (usize, &'static str);
 
 /// Per-point model outputs of the last evaluation. Derivatives are kept
 /// compressed to the model's [`ModelPattern`] (the dense blocks are mostly
@@ -152,21 +161,20 @@ impl Gather {
         const CHUNK: usize = 8192;
         values
             .par_chunks_mut(CHUNK)
-            .zip(self.constant.par_chunks(CHUNK))
-            .zip(self.start.par_chunks(CHUNK))
             .enumerate()
-            .for_each(|(c, ((out, constant), start))| {
-                let mut s = start[0] as usize;
-                // the end of the chunk's last value
-                let last = self.start[(c * CHUNK + out.len()).min(self.start.len() - 1)];
-                for (k, (v, &acc0)) in out.iter_mut().zip(constant).enumerate() {
-                    let e = start.get(k + 1).map_or(last, |&e| e) as usize;
+            .for_each(|(c, out)| {
+                let v0 = c * CHUNK;
+                let start = &self.start[v0..=v0 + out.len()];
+                let (t0, t1) = (start[0] as usize, start[out.len()] as usize);
+                // The chunk's terms in one pass, each value taking its count.
+                let mut terms = self.coef[t0..t1].iter().zip(&self.src[t0..t1]);
+                let constant = &self.constant[v0..v0 + out.len()];
+                for ((v, &acc0), ends) in out.iter_mut().zip(constant).zip(start.windows(2)) {
                     let mut acc = acc0;
-                    for (&a, &j) in self.coef[s..e].iter().zip(&self.src[s..e]) {
+                    for (&a, &j) in terms.by_ref().take((ends[1] - ends[0]) as usize) {
                         acc += a * buffer[j as usize];
                     }
                     *v = acc;
-                    s = e;
                 }
             });
     }
@@ -227,7 +235,7 @@ pub struct LapProblem {
     path_scale: Vec<f64>,
     var_scale: Vec<f64>,
     /// Per variable: (block, name), the identity used to map warm starts.
-    var_keys: Vec<(usize, &'static str)>,
+    var_keys: Vec<VarKey>,
     x_lower: Vec<f64>,
     x_upper: Vec<f64>,
     x0: Vec<f64>,
@@ -807,6 +815,8 @@ impl LapProblem {
     pub fn warm_multipliers(&self, named: &NamedMultipliers) -> Multipliers {
         let states = self.model.states();
         let paths = self.model.path_constraints();
+        let rows: HashMap<RowKey, f64> = named.rows.iter().copied().collect();
+        let bounds: HashMap<VarKey, (f64, f64)> = named.bounds.iter().copied().collect();
         let lambda = self
             .rows
             .iter()
@@ -815,13 +825,13 @@ impl LapProblem {
                     RowKind::Defect { defect, state } => (false, defect, states[state].name),
                     RowKind::Path { point, index } => (true, point, paths[index].name),
                 };
-                named.rows.get(&key).copied().unwrap_or(0.0)
+                rows.get(&key).copied().unwrap_or(0.0)
             })
             .collect();
         let (z_lower, z_upper) = self
             .var_keys
             .iter()
-            .map(|key| named.bounds.get(key).copied().unwrap_or((0.0, 0.0)))
+            .map(|key| bounds.get(key).copied().unwrap_or((0.0, 0.0)))
             .unzip();
         Multipliers {
             lambda,

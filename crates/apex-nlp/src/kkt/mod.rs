@@ -96,10 +96,11 @@ use crate::setup::{NONE, RowKind, Setup};
 use crate::solution::Statistics;
 
 /// Entries of `J` and `W` from which [`Kkt::products_in_parallel`] splits
-/// the KKT products over two threads (about 0.3 ms of streaming work; on
-/// the point mass on Mugello, a KKT matrix of 109 000 entries, the split
-/// measured no gain).
-const PARALLEL_PRODUCT_ENTRIES: usize = 200_000;
+/// the KKT products, the residuals and the assembly over two threads. The
+/// point mass on Mugello (a KKT matrix of 109 000 entries) is above it: its
+/// residuals took 5.1-5.8 ms per solve split against 7.0-7.3 ms in one pass
+/// (development timers; docs/performance.md).
+const PARALLEL_PRODUCT_ENTRIES: usize = 50_000;
 
 /// How `K` is factorised ([`crate::Settings`]' `linsolve_mode`,
 /// `linsolve_threads`, `linsolve_pivot_pairs`).

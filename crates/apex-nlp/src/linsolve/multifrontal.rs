@@ -74,11 +74,10 @@
 //! bookkeeping, which the allocation test does not cover).
 
 use pulp::{Simd, WithSimd};
-use rayon::prelude::*;
 
 use super::kernels::{Update, axpy_neg, dot, update};
 use super::mm::{DumpRequest, write_matrix_market};
-use super::ordering::{OrderingKind, bisection_orders_of, order};
+use super::ordering::{OrderingKind, bisection_candidates, order};
 use super::symbolic::{
     FactorStats, Graph, Partition, Relaxation, Symbolic, SymbolicError, analyse, check_pairs,
     finish, partition,
@@ -234,18 +233,18 @@ impl Multifrontal {
             // of equals). Without a cut, AMD of the whole matrix takes its
             // place beside the natural order.
             let cut_or_amd = || -> Result<Result<Partition, Partition>, SymbolicError> {
-                let orders = if parallel {
-                    bisection_orders_of(&graph, entries)
+                let candidates = if parallel {
+                    bisection_candidates(&graph, entries, |perm| {
+                        partition(&graph, &perm, relax, &[])
+                    })
                 } else {
                     Vec::new()
                 };
-                if orders.is_empty() {
+                if candidates.is_empty() {
                     return Ok(Err(of(OrderingKind::Amd)?));
                 }
-                let candidates: Vec<Partition> = orders
-                    .par_iter()
-                    .map(|perm| partition(&graph, perm, relax, &[]))
-                    .collect::<Result<_, _>>()?;
+                let candidates: Vec<Partition> =
+                    candidates.into_iter().collect::<Result<_, _>>()?;
                 Ok(Ok(candidates
                     .into_iter()
                     .reduce(cheaper)

@@ -84,31 +84,114 @@ pub fn order(dim: usize, entries: &[(usize, usize)], kind: OrderingKind) -> Vec<
 ///    symbolic analysis keeps the cheaper ([`super::Multifrontal::new_with`]).
 pub fn bisection_orders(dim: usize, entries: &[(usize, usize)]) -> Vec<Vec<usize>> {
     match Graph::new(dim, entries) {
-        Ok(graph) => bisection_orders_of(&graph, entries),
+        Ok(graph) => bisection_candidates(&graph, entries, |perm| perm),
         Err(_) => Vec::new(),
     }
 }
 
-/// [`bisection_orders`] of the graph `graph` of `entries`.
-pub(crate) fn bisection_orders_of(graph: &Graph, entries: &[(usize, usize)]) -> Vec<Vec<usize>> {
-    let dim = graph.dim();
+/// [`bisection_orders`] of the graph `graph` of `entries`, each passed to `then` as soon as it is
+/// complete (the symbolic analysis partitions each while the other is still
+/// being ordered). The AMD calls of the parts and of the two candidates are
+/// independent tasks on the rayon pool.
+pub(crate) fn bisection_candidates<T: Send>(
+    graph: &Graph,
+    entries: &[(usize, usize)],
+    then: impl Fn(Vec<usize>) -> T + Sync,
+) -> Vec<T> {
     let Some(parts) = level_cut(graph) else {
         return Vec::new();
     };
-    if parts[2].len() <= MAX_CLIQUE {
-        let (plain, clique) = rayon::join(
-            || order_parts(dim, entries, &parts, false),
-            || order_parts(dim, entries, &parts, true),
+    let split = PartEntries::new(graph.dim(), entries, &parts);
+    let sep = split.order(&parts, 2, false);
+    let candidate = |clique: bool| {
+        let (first, second) = rayon::join(
+            || split.order(&parts, 0, clique),
+            || split.order(&parts, 1, clique),
         );
+        then([first, second, sep.clone()].concat())
+    };
+    if parts[2].len() <= MAX_CLIQUE {
+        let (plain, clique) = rayon::join(|| candidate(false), || candidate(true));
         vec![plain, clique]
     } else {
-        vec![order_parts(dim, entries, &parts, false)]
+        vec![candidate(false)]
     }
 }
 
 /// Largest separator attached as a clique by [`bisection_orders`] (its
 /// `s (s - 1) / 2` edges join each part's AMD graph).
 const MAX_CLIQUE: usize = 512;
+
+/// The entries of a matrix sorted by the parts `[first, second, separator]`
+/// of [`level_cut`], in the parts' own numbering: those inside each part,
+/// and those between each of the first two and the separator.
+struct PartEntries {
+    inside: [Vec<(usize, usize)>; 3],
+    /// `(index in the part, index in the separator)`
+    to_separator: [Vec<(usize, usize)>; 2],
+}
+
+impl PartEntries {
+    fn new(dim: usize, entries: &[(usize, usize)], parts: &[Vec<usize>; 3]) -> Self {
+        let mut which = vec![0u8; dim];
+        let mut local = vec![0usize; dim];
+        for (i, part) in parts.iter().enumerate() {
+            for (j, &v) in part.iter().enumerate() {
+                which[v] = i as u8;
+                local[v] = j;
+            }
+        }
+        let mut inside: [Vec<(usize, usize)>; 3] = Default::default();
+        let mut to_separator: [Vec<(usize, usize)>; 2] = Default::default();
+        for &(r, c) in entries {
+            let (wr, wc) = (which[r] as usize, which[c] as usize);
+            if wr == wc {
+                inside[wr].push((local[r], local[c]));
+            } else if wc == 2 {
+                to_separator[wr].push((local[r], local[c]));
+            } else if wr == 2 {
+                to_separator[wc].push((local[c], local[r]));
+            }
+            // (no entry joins the first part to the second: the separator
+            // is a level of a breadth-first level structure)
+        }
+        Self {
+            inside,
+            to_separator,
+        }
+    }
+
+    /// The AMD order of part `i` (vertex numbers of the whole matrix); with
+    /// `clique`, of the part with the separator attached as a clique, the
+    /// separator then dropped from the order (see [`bisection_orders`]).
+    fn order(&self, parts: &[Vec<usize>; 3], i: usize, clique: bool) -> Vec<usize> {
+        let part = &parts[i];
+        let np = part.len();
+        let attach = clique && i < 2;
+        let ns = if attach { parts[2].len() } else { 0 };
+        let sub = || {
+            let none: &[(usize, usize)] = &[];
+            let (cross, sep) = if attach {
+                (&self.to_separator[i][..], &self.inside[2][..])
+            } else {
+                (none, none)
+            };
+            self.inside[i]
+                .iter()
+                .copied()
+                .chain(cross.iter().map(move |&(a, b)| (a, np + b)))
+                .chain(sep.iter().map(move |&(a, b)| (np + a, np + b)))
+                .chain((0..ns).flat_map(move |a| (0..a).map(move |b| (np + b, np + a))))
+        };
+        let n_sub = np + ns;
+        let (cp, ri) = upper_pattern(n_sub, sub);
+        amd_of_pattern(n_sub, &cp, &ri)
+            .into_iter()
+            .filter(|&j| j < np)
+            .map(|j| part[j])
+            .collect()
+    }
+}
 
 /// `[first, second, separator]` ordered one after the other, each part by
 /// AMD (with `clique`, seeing the separator as a clique; see
@@ -119,42 +202,13 @@ fn order_parts(
     parts: &[Vec<usize>; 3],
     clique: bool,
 ) -> Vec<usize> {
-    let mut local = vec![usize::MAX; dim];
-    let mut perm = Vec::with_capacity(dim);
-    let sep = &parts[2];
-    for (i, part) in parts.iter().enumerate() {
-        let np = part.len();
-        let attach = clique && i < 2;
-        for (j, &v) in part.iter().enumerate() {
-            local[v] = j;
-        }
-        if attach {
-            for (j, &v) in sep.iter().enumerate() {
-                local[v] = np + j;
-            }
-        }
-        // The part's entries, and with `attach` the separator's clique.
-        let n_sub = if attach { np + sep.len() } else { np };
-        let ns = if attach { sep.len() } else { 0 };
-        let sub = || {
-            entries
-                .iter()
-                .filter(|&&(r, c)| local[r] != usize::MAX && local[c] != usize::MAX)
-                .map(|&(r, c)| (local[r], local[c]))
-                .chain((0..ns).flat_map(move |a| (0..a).map(move |b| (np + b, np + a))))
-        };
-        let (cp, ri) = upper_pattern(n_sub, sub);
-        perm.extend(
-            amd_of_pattern(n_sub, &cp, &ri)
-                .into_iter()
-                .filter(|&j| j < np)
-                .map(|j| part[j]),
-        );
-        for &v in part.iter().chain(sep) {
-            local[v] = usize::MAX;
-        }
-    }
-    perm
+    let split = PartEntries::new(dim, entries, parts);
+    [
+        split.order(parts, 0, clique),
+        split.order(parts, 1, clique),
+        split.order(parts, 2, false),
+    ]
+    .concat()
 }
 
 /// The vertices before, after and in the separating level of a
