@@ -28,8 +28,9 @@ impl From<EvalError> for EvalFailure {
 /// Entries from which the passes over an evaluation's values (the
 /// finiteness check, the Jacobian's row scaling) run on the pool's
 /// threads: on the lap problems they are scattered or streaming passes on
-/// the thread that drives the solve while the other core would wait.
-const PARALLEL_ENTRIES: usize = 1 << 17;
+/// the thread that drives the solve while the other core would wait. The
+/// point mass's Jacobian on Mugello (66 000 entries) is above it.
+const PARALLEL_ENTRIES: usize = 1 << 15;
 /// Entries per task of those passes.
 const CHUNK: usize = 1 << 14;
 

@@ -94,7 +94,46 @@ impl Layout {
             *o = b - w[j];
         }
     }
+
+    /// `f` over the first and the second half of the lower and of the
+    /// upper bounds (`f(lower range, upper range)`), side by side on the
+    /// pool when there are at least [`SPLIT_BOUNDS`] bounds. The halves
+    /// depend only on the bound counts, so a sum combined from them has the
+    /// same rounding on any number of threads.
+    pub fn bound_halves<T: Send>(
+        &self,
+        f: impl Fn(std::ops::Range<usize>, std::ops::Range<usize>) -> T + Sync,
+    ) -> (T, T) {
+        let (nl, nu) = (self.lo_idx.len(), self.up_idx.len());
+        let first = || f(0..nl / 2, 0..nu / 2);
+        let second = || f(nl / 2..nl, nu / 2..nu);
+        if nl + nu >= SPLIT_BOUNDS {
+            rayon::join(first, second)
+        } else {
+            (first(), second())
+        }
+    }
 }
+
+/// `f(0..len / 2)` and `f(len / 2..len)`, side by side on the pool from
+/// [`SPLIT_BOUNDS`] entries (fixed halves, as [`Layout::bound_halves`]).
+pub(crate) fn halves<T: Send>(
+    len: usize,
+    f: impl Fn(std::ops::Range<usize>) -> T + Sync,
+) -> (T, T) {
+    let first = || f(0..len / 2);
+    let second = || f(len / 2..len);
+    if len >= SPLIT_BOUNDS {
+        rayon::join(first, second)
+    } else {
+        (first(), second())
+    }
+}
+
+/// Bounds from which the passes over them ([`Layout::bound_halves`]) run
+/// on two threads: 25 000 on the point mass on Mugello, where a pass takes
+/// 20-70 us and a `rayon::join` a few.
+pub(crate) const SPLIT_BOUNDS: usize = 8192;
 
 /// A primal-dual point (or a step of the same shape).
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -228,8 +228,14 @@ impl BarrierMemo {
     /// `barrier_value(lay, w, f, mu)`, from the record if its inputs are
     /// the same bit for bit.
     pub fn barrier_value(&self, lay: &Layout, w: &[f64], f: f64, mu: f64) -> f64 {
+        // (without an early exit the comparison vectorises: several times
+        // faster on the usual hit)
         let same = |a: &[f64], b: &[f64]| {
-            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b)
+                    .fold(0, |d, (x, y)| d | (x.to_bits() ^ y.to_bits()))
+                    == 0
         };
         match self.phi {
             Some(phi)
@@ -388,29 +394,36 @@ impl Phase {
         for k in 0..lay.na {
             phi += lay.aux_cost[k] * w[lay.n + k];
         }
-        let mut log_sum = 0.0;
-        let mut damp = 0.0;
-        for (k, (&j, &b)) in lay.lo_idx.iter().zip(&lay.lo_val).enumerate() {
-            let s = w[j] - b;
-            if s <= 0.0 {
-                return f64::INFINITY;
+        // `None`: a bound is violated
+        let part = |lo: std::ops::Range<usize>, up: std::ops::Range<usize>| {
+            let mut logs = LogSum::default();
+            let mut damp = 0.0;
+            for k in lo {
+                let s = w[lay.lo_idx[k]] - lay.lo_val[k];
+                if s <= 0.0 {
+                    return None;
+                }
+                logs.add(s);
+                if lay.lo_only[k] {
+                    damp += s;
+                }
             }
-            log_sum += s.ln();
-            if lay.lo_only[k] {
-                damp += s;
+            for k in up {
+                let s = lay.up_val[k] - w[lay.up_idx[k]];
+                if s <= 0.0 {
+                    return None;
+                }
+                logs.add(s);
+                if lay.up_only[k] {
+                    damp += s;
+                }
             }
+            Some((logs.total(), damp))
+        };
+        match lay.bound_halves(part) {
+            (Some((l1, d1)), Some((l2, d2))) => phi - mu * (l1 + l2) + KAPPA_D * mu * (d1 + d2),
+            _ => f64::INFINITY,
         }
-        for (k, (&j, &b)) in lay.up_idx.iter().zip(&lay.up_val).enumerate() {
-            let s = b - w[j];
-            if s <= 0.0 {
-                return f64::INFINITY;
-            }
-            log_sum += s.ln();
-            if lay.up_only[k] {
-                damp += s;
-            }
-        }
-        phi - mu * log_sum + KAPPA_D * mu * damp
     }
 
     /// Directional derivative of the barrier function along `dw`.
@@ -418,26 +431,38 @@ impl Phase {
         let lay = &self.lay;
         let n = lay.n;
         let mu = self.mu;
-        let mut g = 0.0;
-        for j in 0..n {
-            g += self.cur.grad[j] * dw[j];
-        }
+        let grad = &self.cur.grad;
+        let (a, b) = crate::layout::halves(n, |r| {
+            let mut g = 0.0;
+            for j in r {
+                g += grad[j] * dw[j];
+            }
+            g
+        });
+        let mut g = a + b;
         for k in 0..lay.na {
             g += lay.aux_cost[k] * dw[n + k];
         }
-        for (k, &j) in lay.lo_idx.iter().enumerate() {
-            g -= mu * dw[j] / self.s_lo[k];
-            if lay.lo_only[k] {
-                g += KAPPA_D * mu * dw[j];
+        let (s_lo, s_up) = (&self.s_lo, &self.s_up);
+        let (g1, g2) = lay.bound_halves(|lo, up| {
+            let mut g = 0.0;
+            for k in lo {
+                let j = lay.lo_idx[k];
+                g -= mu * dw[j] / s_lo[k];
+                if lay.lo_only[k] {
+                    g += KAPPA_D * mu * dw[j];
+                }
             }
-        }
-        for (k, &j) in lay.up_idx.iter().enumerate() {
-            g += mu * dw[j] / self.s_up[k];
-            if lay.up_only[k] {
-                g -= KAPPA_D * mu * dw[j];
+            for k in up {
+                let j = lay.up_idx[k];
+                g += mu * dw[j] / s_up[k];
+                if lay.up_only[k] {
+                    g -= KAPPA_D * mu * dw[j];
+                }
             }
-        }
-        g
+            g
+        });
+        g + (g1 + g2)
     }
 
     /// Phase objective on `x` (the user objective or the restoration
@@ -648,11 +673,99 @@ pub(crate) fn run(ctx: &mut Context<'_>, ph: &mut Phase) -> End {
     }
 }
 
+/// `sum ln(s_i)` of positive numbers as `ln 2` times the sum of their
+/// binary exponents plus one logarithm per block of mantissa products: the
+/// barrier function's logarithms were a tenth of the point mass's line
+/// search (docs/performance.md). Four products of at most
+/// [`LogSum::BLOCK`] mantissas in `[1, 2)` each neither overflow nor lose
+/// more than `BLOCK` roundings (relative `1e-14`, as much as summing the
+/// logarithms one by one). Zero, subnormal and non-finite `s` take
+/// `f64::ln` directly.
+struct LogSum {
+    exponents: i64,
+    products: [f64; 4],
+    count: usize,
+    sum: f64,
+}
+
+impl Default for LogSum {
+    fn default() -> Self {
+        Self {
+            exponents: 0,
+            products: [1.0; 4],
+            count: 0,
+            sum: 0.0,
+        }
+    }
+}
+
+impl LogSum {
+    /// Mantissas per product before its logarithm is taken.
+    const BLOCK: usize = 64;
+    const MANTISSA: u64 = (1 << 52) - 1;
+    const ONE: u64 = 1023 << 52;
+
+    #[inline(always)]
+    fn add(&mut self, s: f64) {
+        let bits = s.to_bits();
+        let biased = (bits >> 52) & 0x7ff;
+        if biased == 0 || biased == 0x7ff || bits >> 63 == 1 {
+            self.sum += s.ln();
+            return;
+        }
+        self.exponents += biased as i64 - 1023;
+        self.products[self.count % 4] *= f64::from_bits((bits & Self::MANTISSA) | Self::ONE);
+        self.count += 1;
+        if self.count == 4 * Self::BLOCK {
+            self.flush();
+        }
+    }
+
+    fn flush(&mut self) {
+        for p in &mut self.products {
+            self.sum += p.ln();
+            *p = 1.0;
+        }
+        self.count = 0;
+    }
+
+    fn total(mut self) -> f64 {
+        self.flush();
+        self.sum + self.exponents as f64 * std::f64::consts::LN_2
+    }
+}
+
 #[cfg(test)]
 // The memo returns a stored value: exact equality is meant.
 #[allow(clippy::float_cmp)]
 mod tests {
-    use super::{BarrierMemo, Layout, Phase};
+    use super::{BarrierMemo, Layout, LogSum, Phase};
+
+    #[test]
+    fn log_sum_matches_the_sum_of_logarithms() {
+        // Spread over many binades, with zero, subnormal and huge entries.
+        let mut v: Vec<f64> = (0..5000)
+            .map(|i| {
+                let x = (i as f64 * 0.618_033_988_7).fract() + 1e-3;
+                x * 10f64.powi((i % 41) - 20)
+            })
+            .collect();
+        v.extend([5e-320, 1e300, 1.0, 2.0, 0.5]);
+        let mut logs = LogSum::default();
+        let mut plain = 0.0;
+        for &s in &v {
+            logs.add(s);
+            plain += s.ln();
+        }
+        let fast = logs.total();
+        assert!(
+            (fast - plain).abs() <= 1e-12 * plain.abs().max(1.0),
+            "{fast} vs {plain}"
+        );
+        let mut with_zero = LogSum::default();
+        with_zero.add(0.0);
+        assert_eq!(with_zero.total(), f64::NEG_INFINITY);
+    }
 
     fn layout() -> Layout {
         let mut lay = Layout {

@@ -167,18 +167,24 @@ pub(crate) fn frac_to_boundary_w(
     dw: &[f64],
     tau: f64,
 ) -> f64 {
-    let mut a: f64 = 1.0;
-    for (k, &j) in lay.lo_idx.iter().enumerate() {
-        if dw[j] < 0.0 {
-            a = a.min(-tau * s_lo[k] / dw[j]);
+    // (a minimum: the same on two halves as in one pass)
+    let (a, b) = lay.bound_halves(|lo, up| {
+        let mut a: f64 = 1.0;
+        for k in lo {
+            let j = lay.lo_idx[k];
+            if dw[j] < 0.0 {
+                a = a.min(-tau * s_lo[k] / dw[j]);
+            }
         }
-    }
-    for (k, &j) in lay.up_idx.iter().enumerate() {
-        if dw[j] > 0.0 {
-            a = a.min(tau * s_up[k] / dw[j]);
+        for k in up {
+            let j = lay.up_idx[k];
+            if dw[j] > 0.0 {
+                a = a.min(tau * s_up[k] / dw[j]);
+            }
         }
-    }
-    a
+        a
+    });
+    a.min(b)
 }
 
 /// Diagnostics: the components that limit the primal step most.
