@@ -95,6 +95,12 @@ impl Layout {
         }
     }
 
+    /// Whether passes over the bounds run on two threads
+    /// ([`SPLIT_BOUNDS`]).
+    pub fn split_bounds(&self) -> bool {
+        self.lo_idx.len() + self.up_idx.len() >= SPLIT_BOUNDS
+    }
+
     /// `f` over the first and the second half of the lower and of the
     /// upper bounds (`f(lower range, upper range)`), side by side on the
     /// pool when there are at least [`SPLIT_BOUNDS`] bounds. The halves
@@ -112,6 +118,20 @@ impl Layout {
         } else {
             (first(), second())
         }
+    }
+}
+
+/// `a` and `b`, side by side on the pool when `parallel`, else one after
+/// the other (each computes what it would alone: the same results).
+pub(crate) fn join_if<A: Send, B: Send>(
+    parallel: bool,
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    if parallel {
+        rayon::join(a, b)
+    } else {
+        (a(), b())
     }
 }
 

@@ -376,16 +376,17 @@ impl Phase {
 
     /// The three terms of [`Phase::e_mu`] (dual, primal, complementarity).
     pub fn e_mu_parts(&self, r: &Residuals, mu: f64) -> (f64, f64, f64) {
-        let mut c: f64 = 0.0;
-        for (s, z) in self
-            .s_lo
-            .iter()
-            .zip(&self.it.zl)
-            .chain(self.s_up.iter().zip(&self.it.zu))
-        {
-            c = c.max((s * z - mu).abs());
-        }
-        (r.inf_du / r.s_d, r.inf_pr, c / r.s_c)
+        let worst = |s: &[f64], z: &[f64]| {
+            s.iter()
+                .zip(z)
+                .fold(0.0_f64, |c, (s, z)| c.max((s * z - mu).abs()))
+        };
+        let (lo, up) = crate::layout::join_if(
+            self.lay.split_bounds(),
+            || worst(&self.s_lo, &self.it.zl),
+            || worst(&self.s_up, &self.it.zu),
+        );
+        (r.inf_du / r.s_d, r.inf_pr, lo.max(up) / r.s_c)
     }
 
     /// Barrier function `phi_mu(w)` with the linear damping term (Sec. 3.7).
@@ -507,14 +508,25 @@ impl Phase {
     /// Multiplier safeguard of eq. (16): `z_i` into `[mu/(k s_i), k mu/s_i]`.
     pub fn reset_multipliers(&mut self, kappa_sigma: f64) {
         let mu = self.mu;
-        self.lay.slack_lo(&self.it.w, &mut self.s_lo);
-        self.lay.slack_up(&self.it.w, &mut self.s_up);
-        for (z, s) in self.it.zl.iter_mut().zip(&self.s_lo) {
-            *z = z.min(kappa_sigma * mu / s).max(mu / (kappa_sigma * s));
-        }
-        for (z, s) in self.it.zu.iter_mut().zip(&self.s_up) {
-            *z = z.min(kappa_sigma * mu / s).max(mu / (kappa_sigma * s));
-        }
+        let clamp = |zs: &mut [f64], slacks: &[f64]| {
+            for (z, s) in zs.iter_mut().zip(slacks) {
+                *z = z.min(kappa_sigma * mu / s).max(mu / (kappa_sigma * s));
+            }
+        };
+        let (lay, w) = (&self.lay, &self.it.w);
+        let (zl, zu) = (&mut self.it.zl, &mut self.it.zu);
+        let (s_lo, s_up) = (&mut self.s_lo, &mut self.s_up);
+        crate::layout::join_if(
+            lay.split_bounds(),
+            || {
+                lay.slack_lo(w, s_lo);
+                clamp(zl, s_lo);
+            },
+            || {
+                lay.slack_up(w, s_up);
+                clamp(zu, s_up);
+            },
+        );
     }
 
     /// Bound relaxation of Sec. 3.5: a slack below `eps mu` moves its bound
@@ -523,18 +535,32 @@ impl Phase {
         let eps = f64::EPSILON;
         let tiny = eps * self.mu;
         let shift = eps.powf(0.75);
-        for (k, &j) in self.lay.lo_idx.iter().enumerate() {
-            let s = self.it.w[j] - self.lay.lo_val[k];
-            if s < tiny {
-                self.lay.lo_val[k] -= shift * self.lay.lo_val[k].abs().max(1.0);
-            }
-        }
-        for (k, &j) in self.lay.up_idx.iter().enumerate() {
-            let s = self.lay.up_val[k] - self.it.w[j];
-            if s < tiny {
-                self.lay.up_val[k] += shift * self.lay.up_val[k].abs().max(1.0);
-            }
-        }
+        let parallel = self.lay.split_bounds();
+        let w = &self.it.w;
+        let Layout {
+            lo_idx,
+            lo_val,
+            up_idx,
+            up_val,
+            ..
+        } = &mut self.lay;
+        crate::layout::join_if(
+            parallel,
+            || {
+                for (b, &j) in lo_val.iter_mut().zip(lo_idx.iter()) {
+                    if w[j] - *b < tiny {
+                        *b -= shift * b.abs().max(1.0);
+                    }
+                }
+            },
+            || {
+                for (b, &j) in up_val.iter_mut().zip(up_idx.iter()) {
+                    if *b - w[j] < tiny {
+                        *b += shift * b.abs().max(1.0);
+                    }
+                }
+            },
+        );
     }
 }
 

@@ -313,15 +313,20 @@ pub(crate) fn eval_trial(ctx: &mut Context<'_>, ph: &mut Phase) -> Option<(f64, 
 /// Sets the trial multipliers: `y` with `alpha_y`, `z` with `alpha_z`.
 fn trial_duals(ph: &mut Phase, alpha_y: f64, alpha_z: f64, soc: bool) {
     let d = if soc { &ph.dir_soc } else { &ph.dir };
-    for (t, (y, dy)) in ph.trial.y.iter_mut().zip(ph.it.y.iter().zip(&d.y)) {
-        *t = y + alpha_y * dy;
-    }
-    for (t, (z, dz)) in ph.trial.zl.iter_mut().zip(ph.it.zl.iter().zip(&d.zl)) {
-        *t = z + alpha_z * dz;
-    }
-    for (t, (z, dz)) in ph.trial.zu.iter_mut().zip(ph.it.zu.iter().zip(&d.zu)) {
-        *t = z + alpha_z * dz;
-    }
+    let step = |t: &mut [f64], v: &[f64], dv: &[f64], alpha: f64| {
+        for (t, (v, dv)) in t.iter_mut().zip(v.iter().zip(dv)) {
+            *t = v + alpha * dv;
+        }
+    };
+    let (it, trial) = (&ph.it, &mut ph.trial);
+    crate::layout::join_if(
+        ph.lay.split_bounds(),
+        || {
+            step(&mut trial.y, &it.y, &d.y, alpha_y);
+            step(&mut trial.zl, &it.zl, &d.zl, alpha_z);
+        },
+        || step(&mut trial.zu, &it.zu, &d.zu, alpha_z),
+    );
 }
 
 /// Makes the evaluated trial point current (derivatives evaluated there)
