@@ -31,28 +31,40 @@ const MAX_TRIALS: u32 = 60;
 fn build_rhs(ph: &mut Phase) {
     let mu = ph.mu;
     let lay = &ph.lay;
-    for (r, g) in ph.rhs.w.iter_mut().zip(&ph.grad_lag) {
-        *r = -g;
-    }
-    for (k, &j) in lay.lo_idx.iter().enumerate() {
-        if lay.lo_only[k] {
-            ph.rhs.w[j] -= KAPPA_D * mu;
-        }
-    }
-    for (k, &j) in lay.up_idx.iter().enumerate() {
-        if lay.up_only[k] {
-            ph.rhs.w[j] += KAPPA_D * mu;
-        }
-    }
-    for (r, c) in ph.rhs.y.iter_mut().zip(&ph.rc) {
-        *r = -c;
-    }
-    for k in 0..ph.it.zl.len() {
-        ph.rhs.zl[k] = mu - ph.s_lo[k] * ph.it.zl[k];
-    }
-    for k in 0..ph.it.zu.len() {
-        ph.rhs.zu[k] = mu - ph.s_up[k] * ph.it.zu[k];
-    }
+    let (it, grad_lag, rc) = (&ph.it, &ph.grad_lag, &ph.rc);
+    let (s_lo, s_up) = (&ph.s_lo, &ph.s_up);
+    let Iterate { w, y, zl, zu } = &mut ph.rhs;
+    // The primal rows, and the constraint and complementarity rows: disjoint
+    // outputs, each with the arithmetic of one pass.
+    crate::layout::join_if(
+        lay.split_bounds(),
+        || {
+            for (r, g) in w.iter_mut().zip(grad_lag) {
+                *r = -g;
+            }
+            for (k, &j) in lay.lo_idx.iter().enumerate() {
+                if lay.lo_only[k] {
+                    w[j] -= KAPPA_D * mu;
+                }
+            }
+            for (k, &j) in lay.up_idx.iter().enumerate() {
+                if lay.up_only[k] {
+                    w[j] += KAPPA_D * mu;
+                }
+            }
+        },
+        || {
+            for (r, c) in y.iter_mut().zip(rc) {
+                *r = -c;
+            }
+            for k in 0..it.zl.len() {
+                zl[k] = mu - s_lo[k] * it.zl[k];
+            }
+            for k in 0..it.zu.len() {
+                zu[k] = mu - s_up[k] * it.zu[k];
+            }
+        },
+    );
 }
 
 /// Computes the search direction into `ph.dir`, correcting the inertia
