@@ -110,8 +110,12 @@ impl PdSystem {
     /// Computes the bound slacks and `Sigma` at the iterate `it`; `hess_diag`
     /// is an extra diagonal Hessian term on `x` (zero in the original phase).
     pub fn update_sigma(&mut self, lay: &Layout, it: &Iterate, hess_diag: &[f64]) {
-        lay.slack_lo(&it.w, &mut self.s_lo);
-        lay.slack_up(&it.w, &mut self.s_up);
+        let (s_lo, s_up) = (&mut self.s_lo, &mut self.s_up);
+        crate::layout::join_if(
+            lay.split_bounds(),
+            || lay.slack_lo(&it.w, s_lo),
+            || lay.slack_up(&it.w, s_up),
+        );
         let n = lay.n;
         self.sigma_x.copy_from_slice(hess_diag);
         self.sigma_a.fill(0.0);
@@ -243,12 +247,21 @@ impl PdSystem {
             sol.w[n + k] =
                 (self.rhat_w[n + k] - lay.aux_sign[k] * sol.y[lay.aux_row[k]]) / self.d_aux[k];
         }
-        for (k, &j) in lay.lo_idx.iter().enumerate() {
-            sol.zl[k] = (rhs.zl[k] - it.zl[k] * sol.w[j]) / self.s_lo[k];
-        }
-        for (k, &j) in lay.up_idx.iter().enumerate() {
-            sol.zu[k] = (rhs.zu[k] + it.zu[k] * sol.w[j]) / self.s_up[k];
-        }
+        let Iterate { w, zl, zu, .. } = sol;
+        let (s_lo, s_up) = (&self.s_lo, &self.s_up);
+        crate::layout::join_if(
+            lay.split_bounds(),
+            || {
+                for (k, &j) in lay.lo_idx.iter().enumerate() {
+                    zl[k] = (rhs.zl[k] - it.zl[k] * w[j]) / s_lo[k];
+                }
+            },
+            || {
+                for (k, &j) in lay.up_idx.iter().enumerate() {
+                    zu[k] = (rhs.zu[k] + it.zu[k] * w[j]) / s_up[k];
+                }
+            },
+        );
     }
 
     /// `out = M v` for the full (perturbed) primal-dual matrix.
