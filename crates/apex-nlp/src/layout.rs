@@ -111,13 +111,11 @@ impl Layout {
         f: impl Fn(std::ops::Range<usize>, std::ops::Range<usize>) -> T + Sync,
     ) -> (T, T) {
         let (nl, nu) = (self.lo_idx.len(), self.up_idx.len());
-        let first = || f(0..nl / 2, 0..nu / 2);
-        let second = || f(nl / 2..nl, nu / 2..nu);
-        if nl + nu >= SPLIT_BOUNDS {
-            rayon::join(first, second)
-        } else {
-            (first(), second())
-        }
+        join_if(
+            self.split_bounds(),
+            || f(0..nl / 2, 0..nu / 2),
+            || f(nl / 2..nl, nu / 2..nu),
+        )
     }
 }
 
@@ -141,18 +139,13 @@ pub(crate) fn halves<T: Send>(
     len: usize,
     f: impl Fn(std::ops::Range<usize>) -> T + Sync,
 ) -> (T, T) {
-    let first = || f(0..len / 2);
-    let second = || f(len / 2..len);
-    if len >= SPLIT_BOUNDS {
-        rayon::join(first, second)
-    } else {
-        (first(), second())
-    }
+    join_if(len >= SPLIT_BOUNDS, || f(0..len / 2), || f(len / 2..len))
 }
 
 /// Bounds from which the passes over them ([`Layout::bound_halves`]) run
-/// on two threads: 25 000 on the point mass on Mugello, where a pass takes
-/// 20-70 us and a `rayon::join` a few.
+/// on two threads (a threshold chosen, not tuned: the point mass on Mugello
+/// has 25 000 bounds, a pass over them takes 20-70 us and handing half of
+/// it to the polling worker 2-3 us, see `Settings::active_wait`).
 pub(crate) const SPLIT_BOUNDS: usize = 8192;
 
 /// A primal-dual point (or a step of the same shape).

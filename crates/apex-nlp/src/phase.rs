@@ -701,12 +701,12 @@ pub(crate) fn run(ctx: &mut Context<'_>, ph: &mut Phase) -> End {
 
 /// `sum ln(s_i)` of positive numbers as `ln 2` times the sum of their
 /// binary exponents plus one logarithm per block of mantissa products: the
-/// barrier function's logarithms were a tenth of the point mass's line
-/// search (docs/performance.md). Four products of at most
-/// [`LogSum::BLOCK`] mantissas in `[1, 2)` each neither overflow nor lose
-/// more than `BLOCK` roundings (relative `1e-14`, as much as summing the
-/// logarithms one by one). Zero, subnormal and non-finite `s` take
-/// `f64::ln` directly.
+/// barrier value, mostly its logarithms, was a tenth of the point mass's
+/// line search (docs/performance.md). Four products of at most
+/// [`LogSum::BLOCK`] mantissas in `[1, 2)` each cannot overflow, and each
+/// product's logarithm is off by at most about `BLOCK` roundings (1e-14),
+/// no more than summing the logarithms one by one loses. Zero, subnormal,
+/// negative and non-finite `s` take `f64::ln` directly.
 struct LogSum {
     exponents: i64,
     products: [f64; 4],

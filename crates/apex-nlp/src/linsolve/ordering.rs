@@ -89,10 +89,10 @@ pub fn bisection_orders(dim: usize, entries: &[(usize, usize)]) -> Vec<Vec<usize
     }
 }
 
-/// [`bisection_orders`] of the graph `graph` of `entries`, each passed to `then` as soon as it is
-/// complete (the symbolic analysis partitions each while the other is still
-/// being ordered). The AMD calls of the parts and of the two candidates are
-/// independent tasks on the rayon pool.
+/// [`bisection_orders`] of the graph `graph` of `entries`, each passed to
+/// `then` as soon as it is complete (the symbolic analysis partitions each
+/// while the other is still being ordered). The AMD calls of the parts and
+/// of the two candidates are independent tasks on the rayon pool.
 pub(crate) fn bisection_candidates<T: Send>(
     graph: &Graph,
     entries: &[(usize, usize)],
