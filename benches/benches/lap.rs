@@ -35,7 +35,7 @@ fn case(model: ModelChoice, battery: bool, scheme: &str) -> Case {
         name: format!("{}-{}", model.name(), scheme),
         track: mugello(),
         car: toml::Table::new(),
-        model,
+        model: model.clone(),
         battery,
         ds_m: 5.0,
         scheme: scheme.into(),
@@ -73,7 +73,7 @@ fn laps(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
     for scheme in ["hermite-simpson", "trapezoidal"] {
-        let pm = case(ModelChoice::PointMass, false, scheme);
+        let pm = case(ModelChoice::parse("pm").unwrap(), false, scheme);
         group.bench_function(format!("pm/{scheme}"), |b| b.iter(|| solve(&pm)));
     }
     group.finish();
@@ -82,7 +82,7 @@ fn laps(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(60));
     for scheme in ["hermite-simpson", "trapezoidal"] {
-        let dq = case(ModelChoice::SingleTrackDq, true, scheme);
+        let dq = case(ModelChoice::parse("st-dq").unwrap(), true, scheme);
         group.bench_function(format!("st-dq-homotopy/{scheme}"), |b| {
             b.iter(|| solve(&dq))
         });
@@ -91,7 +91,11 @@ fn laps(c: &mut Criterion) {
     // nominal car's solution as `apex run` does (the wide-smoothing stage,
     // then the model; the reference's analysis reused).
     let runner = ApexRunner::new();
-    let nominal = case(ModelChoice::SingleTrackDq, true, "hermite-simpson");
+    let nominal = case(
+        ModelChoice::parse("st-dq").unwrap(),
+        true,
+        "hermite-simpson",
+    );
     let reference = runner.run(&nominal, None);
     assert!(reference.status.is_converged(), "{}", reference.status);
     let mut heavier = nominal.clone();
@@ -119,12 +123,8 @@ fn mugello_problem(model: &str) -> (Mesh, Samples, Arc<dyn VehicleModel>) {
         .collect();
     let qss = qss_lap(&pm, &kappa, mesh.step(0)).expect("qss lap");
     let samples = Samples::from_kinematics(mesh.length(), mesh.nodes().to_vec(), qss.kinematics());
-    let model: Arc<dyn VehicleModel> = Arc::from(
-        apex_model::ModelChoice::parse(model)
-            .expect("model name")
-            .build(&car)
-            .expect("model"),
-    );
+    let model: Arc<dyn VehicleModel> =
+        Arc::from(apex_model::registry::build(model, &car).expect("model"));
     (mesh, samples, model)
 }
 

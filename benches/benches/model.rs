@@ -9,7 +9,7 @@
 
 use std::hint::black_box;
 
-use apex_model::{Car, Kinematics, ModelChoice, PointMass, RoadPoint, SingleTrack, VehicleModel};
+use apex_model::{Car, Kinematics, PointMass, RoadPoint, SingleTrack, VehicleModel};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 /// A typical point: a 30 m/s turn of radius 100 m, mildly accelerating,
@@ -78,7 +78,7 @@ fn bench_model(c: &mut Criterion, name: &str, model: &dyn VehicleModel, st: Opti
 
 fn models(c: &mut Criterion) {
     let car = Car::default();
-    let pm = ModelChoice::parse("pm").unwrap().build(&car).unwrap();
+    let pm = apex_model::registry::build("pm", &car).unwrap();
     bench_model(c, "pm", pm.as_ref(), None);
     let pm = PointMass::new(&car).unwrap();
     let (z, road) = typical_point(&pm);
@@ -95,7 +95,7 @@ fn models(c: &mut Criterion) {
         "st-dq-battery",
         "st-dq-nobattery",
     ] {
-        let st = SingleTrack::new(&ModelChoice::parse(name).unwrap().apply(&car)).unwrap();
+        let st = SingleTrack::new(&apex_model::registry::resolve(name, &car).unwrap().1).unwrap();
         bench_model(c, name, &st, Some(&st));
     }
 }

@@ -41,8 +41,16 @@ pub enum ModelError {
         /// The I/O error.
         error: std::io::Error,
     },
+    /// An unknown homotopy stage name (e.g. in [`crate::Stage::parse`]).
+    #[error("unknown homotopy stage `{name}`, expected one of: {valid}")]
+    UnknownStage {
+        /// The name given.
+        name: String,
+        /// The valid names, comma separated.
+        valid: String,
+    },
     /// An unknown model name (e.g. in [`crate::ModelChoice::parse`]).
-    #[error("unknown model {name:?}; valid names: {valid}")]
+    #[error("unknown model `{name}`, expected one of: {valid}")]
     UnknownModel {
         /// The name given.
         name: String,

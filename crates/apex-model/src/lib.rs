@@ -13,43 +13,36 @@
 //! ```
 //!
 //! with the Jacobian `dy/dz` and the weighted Hessian of `sum_i w_i y_i`.
-//! The variants are
+//! The models are named in one registry ([`registry`]): `pm` ([`PointMass`],
+//! spec section 8; 4 states, 2 controls), `st` (the [`SingleTrack`] with the
+//! car's own components), `st-ce` and `st-dq` (the single track with the
+//! constant-efficiency or the d-q motor imposed; 11 states and 4 controls
+//! with the battery, 9 and 3 without). Build one by name with
+//! [`model`]`(name)?.build_with_battery(&car, on)`; [`qss_lap`] gives a first
+//! lap time and guess. Other crates add models with [`register_model`].
 //!
-//! | name | model | states / controls |
-//! |---|---|---|
-//! | `pm` | [`PointMass`] (spec section 8) | 4 / 2 |
-//! | `st-ce`, `st-dq` | [`SingleTrack`] with the constant-efficiency or d-q motor, battery on | 11 / 4 |
-//! | the same, battery off | [`SingleTrack`] without `Q_b`, `P_b`, `j_b` | 9 / 3 |
-//!
-//! Build them with [`build_vehicle`] (`Fidelity::PointMass` or
-//! `Fidelity::SingleTrack`, motor and battery from the [`Car`]) or by name
-//! with [`ModelChoice::parse`] (`"pm"`, `"st-ce"`, `"st-dq"`, with
-//! `-battery` / `-nobattery` suffixes). [`qss_lap`] gives a first lap time
-//! and guess.
-//!
-//! # Design: generic physics, statically dispatched components, typetag descriptions
+//! # Design: generic physics, open components, typetag descriptions
 //!
 //! Every equation is written once, generic over [`Scalar`] (`f64`, a
 //! statically sized num-dual number, or apex's [`hyperdual::HyperDual`]),
 //! and evaluated in `f64` for values, apex's [`dual::Dual`] for Jacobians
 //! and `HyperDual` for Hessians (num-dual's `DualSVec64` and `Dual2SVec64`
-//! in the reference paths that check them, bit for bit). Methods
-//! generic in the scalar make a trait non-object-safe, so (style guide,
-//! "Model traits", option 2):
+//! in the reference paths that check them). Methods generic in the scalar
+//! make a trait non-object-safe, so:
 //!
 //! - the **component traits** ([`BatteryModel`], [`MotorModel`],
-//!   [`TyreModel`]) have generic methods and are statically dispatched:
-//!   each variant implements the trait, and a closed enum ([`Battery`],
-//!   [`Motor`], [`Tyre`]) implements it by `match`, so the vehicle models
-//!   hold enums and never a `dyn` component;
+//!   [`TyreModel`]) have generic methods; any crate implements them, and a
+//!   handle ([`Battery`], [`Motor`], [`Tyre`]) holds the implementor behind
+//!   an object-safe companion that instantiates the methods for the number
+//!   types of apex's hot paths ([`open`]): the physics of a component from
+//!   another crate is evaluated by the same monomorphised code as apex's own;
 //! - **`typetag`** goes on small object-safe *description* traits
 //!   ([`BatterySpec`], [`MotorSpec`], [`TyreSpec`]): the TOML table's
-//!   `type` key picks the variant and `build()` turns it into the enum.
-//!   Tags: battery `"Shepherd"` / `"Disabled"`, motor `"DqPms"` /
-//!   `"ConstantEfficiency"`, tyre `"Linear"` / `"MagicFormula"`. An unknown
-//!   tag is an error naming it and listing the known ones.
-//!
-//! Adding a variant means a struct, its two trait impls and an enum arm.
+//!   `type` key picks the variant (from any crate linked into the binary)
+//!   and `build()` returns the handle. Tags: battery `"Shepherd"` /
+//!   `"Disabled"`, motor `"DqPms"` / `"ConstantEfficiency"`, tyre `"Linear"`
+//!   / `"MagicFormula"`. An unknown tag is an error naming it and listing
+//!   the known ones.
 //!
 //! # Derivatives
 //!
@@ -64,9 +57,9 @@
 //! # Example
 //!
 //! ```
-//! use apex_model::{Car, ModelChoice, RoadPoint};
+//! use apex_model::{Car, RoadPoint};
 //! let car = Car::default();
-//! let model = ModelChoice::parse("st-dq-nobattery")?.build(&car)?;
+//! let model = apex_model::model("st-dq")?.build_with_battery(&car, false)?;
 //! assert_eq!(model.states().len(), 9);
 //! let road = RoadPoint { kappa: 0.0, w_left: 5.0, w_right: 5.0 };
 //! let mut z = vec![0.0; model.states().len() + model.controls().len()];
@@ -86,27 +79,31 @@ pub mod bounds;
 pub mod components;
 pub mod dual;
 pub mod error;
-pub mod factory;
 pub mod hyperdual;
 pub mod kinematics;
+pub mod open;
 pub mod params;
 pub mod point_mass;
 pub mod powertrain;
 pub mod qss;
+pub mod registry;
 pub mod scalar;
 pub mod single_track;
 pub mod smooth;
 pub mod vehicle;
 
 pub use components::{
-    Battery, BatteryModel, BatterySpec, Motor, MotorModel, MotorSpec, Tyre, TyreModel, TyreSpec,
+    Battery, BatteryModel, BatterySpec, Motor, MotorModel, MotorOutput, MotorSpec, Tyre, TyreModel,
+    TyreSpec,
 };
 pub use error::ModelError;
-pub use factory::{Fidelity, ModelChoice, MotorKind, build_vehicle};
 pub use params::{Car, Numerics};
 pub use point_mass::PointMass;
 pub use powertrain::Powertrain;
 pub use qss::{QssLap, qss_lap};
+pub use registry::{ModelChoice, ModelEntry, Stage, model, model_names, register_model};
 pub use scalar::Scalar;
 pub use single_track::SingleTrack;
+/// Re-exported so that a crate adding components names the same `typetag`.
+pub use typetag;
 pub use vehicle::{Kinematics, PathConstraint, RoadPoint, Variable, VehicleModel};

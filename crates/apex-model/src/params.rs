@@ -19,9 +19,9 @@
 //! [numerics]      # smoothing_w, regularisation, point_mass_regularisation
 //! ```
 //!
-//! Reading is strict: every field must be present (no silent defaults) and
-//! an unknown field is an error naming it. To change a few values, merge
-//! them into `toml::Value::try_from(Car::default())` before deserialising.
+//! A field left out of a component's table takes its variant's default (the
+//! variant its `type` names, or the spec's car's when there is no `type`);
+//! an unknown field is an error naming it.
 
 use serde::{Deserialize, Serialize};
 
@@ -33,7 +33,7 @@ use crate::error::{ModelError, check};
 
 /// Numerical choices that are not physics: smoothing and regularisation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Numerics {
     /// Smoothing width `eps` [W] of `flow` and `smin` (spec [R8]: 500 W).
     pub smoothing_w: f64,
@@ -72,7 +72,7 @@ impl Numerics {
 /// All parameters of the car. `Car::default()` is the spec's car (section 2)
 /// with the d-q motor and the battery enabled.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Car {
     /// Mass, geometry, inertia, drag.
     pub chassis: Chassis,
@@ -100,22 +100,11 @@ pub struct Car {
     pub numerics: Numerics,
 }
 
-/// Equal when every section is equal (the `type`-tagged sections when they
-/// build the same models).
+/// Equal when their TOML forms are (every section, the `type`-tagged ones
+/// with their variant).
 impl PartialEq for Car {
     fn eq(&self, o: &Self) -> bool {
-        self.chassis == o.chassis
-            && self.tyres == o.tyres
-            && self.engine == o.engine
-            && self.generator == o.generator
-            && self.rectifier == o.rectifier
-            && self.battery.build() == o.battery.build()
-            && self.dcdc == o.dcdc
-            && self.inverter == o.inverter
-            && self.motor.build() == o.motor.build()
-            && self.transmission == o.transmission
-            && self.brakes == o.brakes
-            && self.numerics == o.numerics
+        toml::Value::try_from(self).ok() == toml::Value::try_from(o).ok()
     }
 }
 
@@ -157,7 +146,7 @@ impl Car {
         self.numerics.validate("numerics")?;
         // The protective power bound must keep the battery current real in
         // the whole charge window ([R16]): E_b(Q_lo)^2 > 4 R_b P_bl,max.
-        if let crate::components::Battery::Shepherd(b) = self.battery.build() {
+        if let Some(b) = self.battery.as_any().downcast_ref::<ShepherdBattery>() {
             let e_lo: f64 = b.open_circuit_voltage(b.charge_window_c().0);
             let p_bl = b.max_power_w / self.dcdc.efficiency;
             if e_lo * e_lo <= 4.0 * b.internal_resistance_ohm * p_bl {
@@ -191,9 +180,43 @@ impl Car {
     }
 
     fn parse(text: &str, origin: Option<String>) -> Result<Self, ModelError> {
-        let car: Car = toml::from_str(text).map_err(|error| ModelError::Parse { origin, error })?;
+        // Straight from the text first, so that an error names its line; a
+        // component table without `type` then gets the default car's variant.
+        let car: Car = match toml::from_str(text) {
+            Ok(car) => car,
+            Err(error) => {
+                let typed = toml::from_str::<toml::Table>(text)
+                    .ok()
+                    .and_then(|mut table| {
+                        Self::fill_variant_tags(&mut table);
+                        table.try_into().ok()
+                    });
+                typed.ok_or(ModelError::Parse { origin, error })?
+            }
+        };
         car.validate()?;
         Ok(car)
+    }
+
+    /// Gives every component table of `table` that has no `type` the variant
+    /// of the default car's (`[motor]` without `type` is a `DqPms`).
+    pub fn fill_variant_tags(table: &mut toml::Table) {
+        fn fill(table: &mut toml::Table, defaults: &toml::Table) {
+            for (key, default) in defaults {
+                let (Some(toml::Value::Table(sub)), toml::Value::Table(dsub)) =
+                    (table.get_mut(key), default)
+                else {
+                    continue;
+                };
+                if let (false, Some(tag)) = (sub.contains_key("type"), dsub.get("type")) {
+                    sub.insert("type".into(), tag.clone());
+                }
+                fill(sub, dsub);
+            }
+        }
+        if let Ok(defaults) = toml::Table::try_from(Car::default()) {
+            fill(table, &defaults);
+        }
     }
 
     /// The car as TOML text (every field written; reads back to an equal car).

@@ -19,6 +19,7 @@ use num_dual::DualNum;
 /// A real number or a statically sized (hyper-)dual number over `f64`.
 pub trait Scalar:
     Copy
+    + 'static
     + Debug
     + From<f64>
     + Add<Output = Self>
@@ -52,7 +53,7 @@ pub trait Scalar:
     fn atan(&self) -> Self;
 }
 
-impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {
+impl<T: DualNum<Primitive = f64> + Copy + 'static> Scalar for T {
     #[inline(always)]
     fn re(&self) -> f64 {
         num_dual::DualStruct::re(self)

@@ -4,7 +4,7 @@
 use apex_model::components::{
     ConstantEfficiencyMotor, DisabledBattery, MagicFormulaTyre, ShepherdBattery,
 };
-use apex_model::{BatteryModel, Car, Fidelity, ModelChoice, ModelError, build_vehicle};
+use apex_model::{BatteryModel, BatterySpec, Car, ModelError};
 
 fn default_text() -> String {
     Car::default().to_toml_string().unwrap()
@@ -75,9 +75,7 @@ fn overrides_merge_into_the_default_value() {
     let c: Car = v.try_into().unwrap();
     c.validate().unwrap();
     assert_eq!(c.chassis.mass_kg, 1100.0);
-    assert!(!apex_model::MotorModel::has_electrical_limits(
-        &c.motor.build()
-    ));
+    assert!(apex_model::MotorModel::limits(&c.motor.build()).is_empty());
 }
 
 #[test]
@@ -95,13 +93,28 @@ fn unknown_field_is_named() {
 }
 
 #[test]
-fn missing_field_is_named() {
+fn missing_fields_take_the_variants_defaults() {
+    // a field left out of a section takes the default
     let text = default_text().replace("cog_height_m = 0.45\n", "");
-    let e = err_of(&text);
-    assert!(e.contains("cog_height_m"), "{e}");
-    let text = default_text().replace("internal_resistance_ohm = 0.2\n", "");
-    let e = err_of(&text);
-    assert!(e.contains("internal_resistance_ohm"), "{e}");
+    assert_eq!(Car::from_toml_str(&text).unwrap(), Car::default());
+    // a car file may give only what it changes
+    let c = Car::from_toml_str("[chassis]\nmass_kg = 1100.0\n").unwrap();
+    assert_eq!(c.chassis.mass_kg, 1100.0);
+    assert_eq!(c.chassis.cog_height_m, 0.45);
+    // a table without `type` keeps the default variant
+    let c = Car::from_toml_str("[motor]\nmax_current_a = 300.0\n").unwrap();
+    let dq = c
+        .motor
+        .as_any()
+        .downcast_ref::<apex_model::components::DqPms>();
+    assert_eq!(dq.unwrap().max_current_a, 300.0);
+    // a variant switch takes that variant's defaults
+    let c = Car::from_toml_str("[tyres.front]\ntype = \"MagicFormula\"\n").unwrap();
+    let mf = c.tyres.front.as_any().downcast_ref::<MagicFormulaTyre>();
+    assert_eq!(mf, Some(&MagicFormulaTyre::default()));
+    // an ill-typed field is named with its line
+    let e = err_of("[chassis]\nmass_kg = \"heavy\"\n");
+    assert!(e.contains("mass_kg") && e.contains("line 2"), "{e}");
 }
 
 #[test]
@@ -223,7 +236,7 @@ fn model_choice_by_name() {
         ("st-ce-nobattery", 9, 3, 2, "st-ce (battery off)"),
     ];
     for (name, nx, nu, nc, label) in expect {
-        let m = ModelChoice::parse(name).unwrap().build(&car).unwrap();
+        let m = apex_model::registry::build(name, &car).unwrap();
         assert_eq!(
             (
                 m.states().len(),
@@ -235,24 +248,27 @@ fn model_choice_by_name() {
             "{name}"
         );
     }
-    let e = ModelChoice::parse("st-xx").unwrap_err().to_string();
-    assert!(e.contains("st-xx") && e.contains("pm, st-ce, st-dq"), "{e}");
-    assert!(ModelChoice::parse("pm-battery").is_err());
+    let e = apex_model::registry::build("st-xx", &car)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("st-xx") && e.contains("pm, st, st-ce, st-dq"),
+        "{e}"
+    );
+    assert!(apex_model::registry::resolve("pm-battery", &car).is_err());
 
     // the battery flag and the car's battery
-    let off = ModelChoice::parse("st-dq")
+    let off = apex_model::registry::resolve("st-dq-nobattery", &car)
         .unwrap()
-        .with_battery(false)
-        .apply(&car);
+        .1;
     assert!(!off.battery.build().is_enabled());
     assert_eq!(off.battery.build().initial_charge_c(), 18000.0);
-    let on = ModelChoice::parse("st-dq-battery").unwrap().apply(&off);
-    assert_eq!(
-        on.battery.build(),
-        ShepherdBattery::default().build_default()
-    );
-    // build_vehicle keeps the car's variants
-    let m = build_vehicle(&off, Fidelity::SingleTrack).unwrap();
+    let on = apex_model::registry::resolve("st-dq-battery", &off)
+        .unwrap()
+        .1;
+    assert_eq!(on.battery.build(), ShepherdBattery::default().build());
+    // the model `st` keeps the car's variants
+    let m = apex_model::registry::build("st", &off).unwrap();
     assert_eq!(m.name(), "st-dq (battery off)");
     assert!(
         m.states()
@@ -260,13 +276,4 @@ fn model_choice_by_name() {
             .all(|v| v.name != "Q_b_C" && v.name != "P_b_W")
     );
     assert!(m.controls().iter().all(|v| v.name != "j_b_mps3"));
-}
-
-trait BuildDefault {
-    fn build_default(&self) -> apex_model::Battery;
-}
-impl BuildDefault for ShepherdBattery {
-    fn build_default(&self) -> apex_model::Battery {
-        apex_model::Battery::Shepherd(self.clone())
-    }
 }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use apex_model::{Car, ModelChoice, SingleTrack};
+use apex_model::{Car, SingleTrack};
 use common::*;
 
 const POINTS: usize = 25;
@@ -114,7 +114,7 @@ fn single_tracks() -> Vec<(&'static str, SingleTrack)> {
     ]
     .into_iter()
     .map(|n| {
-        let c = ModelChoice::parse(n).unwrap().apply(&car);
+        let c = apex_model::registry::resolve(n, &car).unwrap().1;
         (n, SingleTrack::new(&c).unwrap())
     })
     .collect()

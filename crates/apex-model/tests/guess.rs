@@ -2,14 +2,11 @@
 
 mod common;
 
-use apex_model::{Car, ModelChoice, RoadPoint, VehicleModel, qss_lap};
+use apex_model::{Car, RoadPoint, VehicleModel, qss_lap};
 use common::*;
 
 fn model(name: &str) -> Box<dyn VehicleModel> {
-    ModelChoice::parse(name)
-        .unwrap()
-        .build(&Car::default())
-        .unwrap()
+    apex_model::registry::build(name, &Car::default()).unwrap()
 }
 
 fn index(m: &dyn VehicleModel, name: &str) -> usize {

@@ -4,7 +4,7 @@
 
 mod common;
 
-use apex_model::{Car, ModelChoice, RoadPoint, VehicleModel};
+use apex_model::{Car, RoadPoint, VehicleModel};
 use common::*;
 
 fn names(v: &[apex_model::Variable]) -> Vec<&str> {
@@ -14,7 +14,7 @@ fn names(v: &[apex_model::Variable]) -> Vec<&str> {
 #[test]
 fn names_are_the_trajectory_columns() {
     let car = Car::default();
-    let st = ModelChoice::parse("st-dq").unwrap().build(&car).unwrap();
+    let st = apex_model::registry::build("st-dq", &car).unwrap();
     assert_eq!(
         names(st.states()),
         [
@@ -35,10 +35,7 @@ fn names_are_the_trajectory_columns() {
         names(st.controls()),
         ["omega_delta_radps", "j_g_mps3", "j_b_mps3", "j_h_mps3"]
     );
-    let off = ModelChoice::parse("st-ce-nobattery")
-        .unwrap()
-        .build(&car)
-        .unwrap();
+    let off = apex_model::registry::build("st-ce-nobattery", &car).unwrap();
     assert_eq!(
         names(off.states()),
         [
@@ -62,7 +59,7 @@ fn names_are_the_trajectory_columns() {
     for c in ["Q_b_C", "P_b_W", "j_b_mps3", "ax_mps2", "ay_mps2", "soc"] {
         assert!(d.contains(&c), "{c}");
     }
-    let pm = ModelChoice::parse("pm").unwrap().build(&car).unwrap();
+    let pm = apex_model::registry::build("pm", &car).unwrap();
     assert_eq!(names(pm.states()), ["t_s", "u_mps", "n_m", "alpha_rad"]);
     assert_eq!(names(pm.controls()), ["F_x_N", "a_y_mps2"]);
 }

@@ -5,7 +5,7 @@
 
 mod common;
 
-use apex_model::{Car, ModelChoice, RoadPoint, VehicleModel};
+use apex_model::{Car, RoadPoint, VehicleModel};
 use common::*;
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
@@ -13,10 +13,7 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 }
 
 fn model(name: &str) -> Box<dyn VehicleModel> {
-    ModelChoice::parse(name)
-        .unwrap()
-        .build(&Car::default())
-        .unwrap()
+    apex_model::registry::build(name, &Car::default()).unwrap()
 }
 
 fn index(m: &dyn VehicleModel, name: &str) -> usize {

@@ -3,7 +3,7 @@
 //! NLP values in buffers made once. Counted by a global allocator, so this
 //! binary holds one test only.
 
-use apex_model::{Car, ModelChoice, VehicleModel};
+use apex_model::{Car, VehicleModel};
 use apex_ocp::{LapProblem, Mesh, Scheme};
 use apex_testproblems::alloc::{Counting, allocations_after_warm_up};
 use std::sync::Arc;
@@ -19,10 +19,7 @@ fn lap_iterations_allocate_nothing_of_the_problems_size() {
     );
     let track = apex_track::load(std::path::Path::new(path)).unwrap();
     let mesh = Mesh::from_track(&track, 10.0).unwrap();
-    let model = ModelChoice::parse("pm")
-        .unwrap()
-        .build(&Car::default())
-        .unwrap();
+    let model = apex_model::registry::build("pm", &Car::default()).unwrap();
     let model: Arc<dyn VehicleModel> = Arc::from(model);
     let p = LapProblem::new(model, mesh, Scheme::HermiteSimpson, &|_s, _road, z| {
         z[1] = 30.0;

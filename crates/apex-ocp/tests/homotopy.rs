@@ -7,7 +7,7 @@
 
 mod pm_lap;
 
-use apex_model::{Car, ModelChoice};
+use apex_model::Car;
 use apex_nlp::Status;
 use apex_ocp::{HomotopyObserver, HomotopyOptions, LapProblem, LapSolution, Mesh, Scheme, Stage};
 use pm_lap::{solve_from_qss, solve_from_qss_observed};
@@ -23,7 +23,7 @@ fn handling_mesh() -> Mesh {
     Mesh::from_track(&track, 10.0).unwrap()
 }
 
-/// The stages `names` (model names of `ModelChoice::parse`) of the default car.
+/// The stages `names` (model names of `apex_model::registry::build`) of the default car.
 fn stages(names: &[&str]) -> Vec<Stage> {
     let car = Car::default();
     names
@@ -31,7 +31,7 @@ fn stages(names: &[&str]) -> Vec<Stage> {
         .map(|&name| {
             Stage::new(
                 name,
-                Arc::from(ModelChoice::parse(name).unwrap().build(&car).unwrap()),
+                Arc::from(apex_model::registry::build(name, &car).unwrap()),
             )
         })
         .collect()
@@ -137,7 +137,7 @@ fn a_converged_stage_is_refined_from_the_end_of_the_barrier_path() {
     let mut wide = car.clone();
     wide.numerics.smoothing_w *= 20.0;
     let dq = |car: &Car| -> Arc<dyn apex_model::VehicleModel> {
-        Arc::from(ModelChoice::parse("st-dq").unwrap().build(car).unwrap())
+        Arc::from(apex_model::registry::build("st-dq", car).unwrap())
     };
     let mut all = stages(&["pm", "st-ce"]);
     all.push(Stage {

@@ -15,7 +15,7 @@
 
 mod pm_lap;
 
-use apex_model::{Car, ModelChoice, PointMass, VehicleModel};
+use apex_model::{Car, PointMass, VehicleModel};
 use apex_ocp::{HomotopyOptions, Mesh, Scheme, Stage};
 use pm_lap::{solve_from_qss, solve_point_mass};
 use std::sync::Arc;
@@ -41,7 +41,7 @@ fn st_dq_zigzag(scheme: Scheme) -> Vec<(String, f64)> {
     let stage = |name: &str| {
         Stage::new(
             name,
-            Arc::from(ModelChoice::parse(name).unwrap().build(&car).unwrap()),
+            Arc::from(apex_model::registry::build(name, &car).unwrap()),
         )
     };
     let stages = [

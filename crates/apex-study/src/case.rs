@@ -22,157 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::StudyError;
 
-/// The vehicle model of a solve (spec section 8).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub enum ModelChoice {
-    /// Point mass: states `(t, u, n, alpha)`, controls `F_x, a_y`.
-    #[serde(rename = "pm")]
-    PointMass,
-    /// Single track with the constant-efficiency motor.
-    #[serde(rename = "st-ce")]
-    SingleTrackConstantEfficiency,
-    /// Single track with the d-q PMS motor: the reference model.
-    #[serde(rename = "st-dq")]
-    SingleTrackDq,
-}
-
-impl ModelChoice {
-    /// All models, lowest fidelity first.
-    pub const ALL: [ModelChoice; 3] = [
-        ModelChoice::PointMass,
-        ModelChoice::SingleTrackConstantEfficiency,
-        ModelChoice::SingleTrackDq,
-    ];
-
-    /// The name used in manifests and file names.
-    pub fn name(self) -> &'static str {
-        match self {
-            ModelChoice::PointMass => "pm",
-            ModelChoice::SingleTrackConstantEfficiency => "st-ce",
-            ModelChoice::SingleTrackDq => "st-dq",
-        }
-    }
-
-    /// Parses a manifest name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.name() == name)
-    }
-
-    /// Whether the model has a battery that can be switched on (the point
-    /// mass is engine-only, spec section 8).
-    pub fn has_battery(self) -> bool {
-        self != ModelChoice::PointMass
-    }
-
-    /// The homotopy used when a manifest gives none: the quasi-steady-state
-    /// guess, the point mass, then the model itself; a single-track model
-    /// is solved first with wide smoothing ([`Stage::WideSmoothing`]).
-    ///
-    /// The constant-efficiency model is a stage only of its own homotopy
-    /// (`--model st-ce`) or of one that names it: between the point mass
-    /// and the d-q model it cost more than it saved. On the 28 solves of
-    /// the README's robustness table (14 circuits, battery on and off, ds
-    /// = 5 m; `apex solve --track T --battery B` against the same with
-    /// `--homotopy qss,pm,st-ce,st-dq-wide,st-dq`, solve by solve in turn)
-    /// `qss, pm, st-dq-wide, st-dq` took 2781 iterations in all against
-    /// 3384 and 51.8 s against 65.9 s, every solve converging to the same
-    /// lap within 3e-4 s (25 of the 28 faster; bench-a with the battery
-    /// on, Catalunya and the Nuerburgring with it off slower). Without the
-    /// point mass too (`qss, st-dq-wide, st-dq`) Mugello and Monza took
-    /// about as long as through st-ce. The wide stage itself, measured
-    /// when the chain still went through st-ce, took those homotopies from
-    /// 2927 to 1638 iterations in all with the battery on and from 2056 to
-    /// 1701 off. For the constant-efficiency model's own homotopy (`apex
-    /// solve --track T --model st-ce --battery B` against the same with
-    /// `--homotopy qss,pm,st-ce-wide,st-ce`, solve by solve in turn, at
-    /// db5c9ce) the wide stage took the 14 battery-on solves from 3008 to
-    /// 1464 iterations and the battery-off ones from 1581 to 1411, every
-    /// solve converging to the same lap within 4e-4 s.
-    pub fn default_homotopy(self) -> Vec<Stage> {
-        let mut stages = vec![Stage::Qss, Stage::Model(ModelChoice::PointMass)];
-        if self != ModelChoice::PointMass {
-            stages.extend([Stage::WideSmoothing(self), Stage::Model(self)]);
-        }
-        stages
-    }
-}
-
-impl fmt::Display for ModelChoice {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// One stage of the homotopy: each stage is solved warm-started from the
-/// previous one (style guide, "the homotopy driver is an executor").
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Stage {
-    /// Quasi-steady-state speed profile (no NLP: the initial guess).
-    Qss,
-    /// A full solve of one model.
-    Model(ModelChoice),
-    /// A single-track model with the one-way efficiencies smoothed over
-    /// [`WIDE_SMOOTHING_FACTOR`] times the car's `smoothing_w` (10 kW for
-    /// the reference car, spec section 3). Followed by the same model at
-    /// the car's smoothing, it is solved to the full tolerance and that
-    /// stage starts from its solution at the end of the barrier path
-    /// (`apex_ocp::HomotopyOptions::refine_mu_init`). Names `st-ce-wide`,
-    /// `st-dq-wide`. Continuation on the smoothing: the sharp 500 W kinks
-    /// make the d-q stage's Newton matrices slightly indefinite where a
-    /// power flow crosses zero, and the inertia correction then damps every
-    /// flat direction (docs/performance.md); with wide smoothing they do
-    /// not, and from that solution the 500 W problem is a few Newton steps
-    /// away (Mugello at 5 kW: 41 + 10 d-q iterations against 110).
-    WideSmoothing(ModelChoice),
-}
-
-/// How much wider than the car's `smoothing_w` a
-/// [`Stage::WideSmoothing`] stage smooths the one-way efficiencies. On the
-/// 28 solves of the README's robustness table (iterations in all, battery
-/// on / off): 10 (5 kW) 1884 / 1776, 20 (10 kW) 1638 / 1701, 40 (20 kW)
-/// 1646 / 1654; 20 is the narrower of the two best. With the homotopy
-/// straight from the point mass (`qss, pm, st-dq-wide, st-dq`, the
-/// default since the constant-efficiency stage left it): 10: 1601 / 1406,
-/// 20: 1386 / 1395, 40: 1353 / 1371, 80: 1526 / 1449, every solve
-/// converging; 40's 2 % fewer iterations are within the counts' chaotic
-/// spread, so 20 stays.
-pub const WIDE_SMOOTHING_FACTOR: f64 = 20.0;
-
-impl Stage {
-    /// The name used in manifests (`qss`, `pm`, `st-ce`, `st-dq`,
-    /// `st-ce-wide`, `st-dq-wide`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Stage::Qss => "qss",
-            Stage::Model(m) => m.name(),
-            Stage::WideSmoothing(ModelChoice::PointMass) => "pm-wide",
-            Stage::WideSmoothing(ModelChoice::SingleTrackConstantEfficiency) => "st-ce-wide",
-            Stage::WideSmoothing(ModelChoice::SingleTrackDq) => "st-dq-wide",
-        }
-    }
-
-    /// Parses a manifest name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "qss" => Some(Stage::Qss),
-            "st-ce-wide" => Some(Stage::WideSmoothing(
-                ModelChoice::SingleTrackConstantEfficiency,
-            )),
-            "st-dq-wide" => Some(Stage::WideSmoothing(ModelChoice::SingleTrackDq)),
-            _ => ModelChoice::from_name(name).map(Stage::Model),
-        }
-    }
-
-    /// Every accepted stage name.
-    pub const NAMES: [&'static str; 6] =
-        ["qss", "pm", "st-ce", "st-dq", "st-ce-wide", "st-dq-wide"];
-}
-
-impl fmt::Display for Stage {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+pub use apex_model::registry::{ModelChoice, Stage, WIDE_SMOOTHING_FACTOR};
 
 /// One fully specified solve.
 #[derive(Clone, Debug, PartialEq)]
@@ -184,7 +34,7 @@ pub struct Case {
     pub track: PathBuf,
     /// Overrides of the default car, as nested TOML tables by component
     /// (`{battery = {capacity_ah = 20.0}}`); see
-    /// [`crate::overrides::apply_overrides`] to apply them strictly.
+    /// [`apex_lap::overrides::apply_overrides`] to apply them strictly.
     pub car: toml::Table,
     /// Vehicle model.
     pub model: ModelChoice,
@@ -401,37 +251,6 @@ mod tests {
         assert_send_sync::<Case>();
         assert_send_sync::<CaseOutcome>();
         assert_send_sync::<dyn CaseRunner>();
-    }
-
-    #[test]
-    fn default_homotopy_goes_from_the_point_mass_to_the_model() {
-        let names: Vec<_> = ModelChoice::SingleTrackDq
-            .default_homotopy()
-            .iter()
-            .map(|s| s.name())
-            .collect();
-        assert_eq!(names, ["qss", "pm", "st-dq-wide", "st-dq"]);
-        assert_eq!(
-            ModelChoice::SingleTrackConstantEfficiency.default_homotopy(),
-            [
-                Stage::Qss,
-                Stage::Model(ModelChoice::PointMass),
-                Stage::WideSmoothing(ModelChoice::SingleTrackConstantEfficiency),
-                Stage::Model(ModelChoice::SingleTrackConstantEfficiency)
-            ]
-        );
-        assert_eq!(
-            ModelChoice::PointMass.default_homotopy(),
-            [Stage::Qss, Stage::Model(ModelChoice::PointMass)]
-        );
-    }
-
-    #[test]
-    fn names_round_trip() {
-        for name in Stage::NAMES {
-            assert_eq!(Stage::from_name(name).map(Stage::name), Some(name));
-        }
-        assert_eq!(ModelChoice::from_name("st"), None);
     }
 
     #[test]

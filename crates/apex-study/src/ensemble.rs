@@ -32,9 +32,9 @@ use toml::{Table, Value};
 
 use crate::case::ModelChoice;
 use crate::manifest::number;
-use crate::overrides::split_path;
 use crate::rng::SplitMix64;
 use crate::source::{Seg, key};
+use apex_lap::overrides::split_path;
 
 /// Upper bound on the members of one ensemble (a typo in a grid should not
 /// plan a million solves).
@@ -296,22 +296,23 @@ fn parse_one(t: &Table, loc: Vec<Seg>) -> Result<EnsembleSpec, LocError> {
         }
         EnsembleKind::Fidelity => {
             let models = match t.get("models") {
-                None => ModelChoice::ALL.to_vec(),
+                None => ["pm", "st-ce", "st-dq"]
+                    .iter()
+                    .map(|n| ModelChoice::parse(n).expect("apex's own models are registered"))
+                    .collect(),
                 Some(v) => {
                     let l = at(&loc, "models");
                     let items = non_empty_list(v, &l)?;
                     let mut out = Vec::new();
                     for item in items {
-                        let m = item.as_str().and_then(ModelChoice::from_name).ok_or_else(
-                            || {
-                                (
-                                    l.clone(),
-                                    format!(
-                                        "unknown model {item}, expected one of: pm, st-ce, st-dq"
-                                    ),
-                                )
-                            },
-                        )?;
+                        let m = item
+                            .as_str()
+                            .ok_or_else(|| {
+                                (l.clone(), format!("expected a model name, got {item}"))
+                            })
+                            .and_then(|s| {
+                                ModelChoice::parse(s).map_err(|e| (l.clone(), e.to_string()))
+                            })?;
                         if !out.contains(&m) {
                             out.push(m);
                         }
@@ -674,7 +675,7 @@ impl EnsembleSpec {
         let loc = |k: &str| at(&self.loc, k);
         let mut members = Vec::new();
         for track in &track_list {
-            for &model in models {
+            for model in models {
                 let options: &[bool] = if model.has_battery() {
                     batteries
                 } else {
@@ -876,7 +877,7 @@ mod tests {
                 "an empty list",
             ),
             (
-                "kind = \"fidelity\"\nmodels = [\"st\"]",
+                "kind = \"fidelity\"\nmodels = [\"st-x\"]",
                 "models",
                 "unknown model",
             ),

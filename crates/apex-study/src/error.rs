@@ -68,6 +68,12 @@ pub enum StudyError {
     },
 }
 
+impl From<apex_lap::LapError> for StudyError {
+    fn from(e: apex_lap::LapError) -> Self {
+        StudyError::invalid(e.field, e.message)
+    }
+}
+
 impl StudyError {
     /// A rejected parameter: `field` is the parameter path, `message` says
     /// what was expected. This is the error a [`crate::CaseRunner`] returns

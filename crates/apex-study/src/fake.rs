@@ -25,10 +25,10 @@ use std::time::{Duration, Instant};
 use apex_ocp::Trajectory;
 use toml::Table;
 
-use crate::case::{Case, CaseOutcome, CaseRunner, ModelChoice, Stage, StageOutcome, Status};
+use crate::case::{Case, CaseOutcome, CaseRunner, Stage, StageOutcome, Status};
 use crate::error::StudyError;
-use crate::overrides::{apply_overrides, get_path};
 use crate::sink::SinkFactory;
+use apex_lap::overrides::{apply_overrides, get_path};
 
 /// What a [`FakeRunner`] does to a chosen case instead of solving it.
 #[derive(Clone, Debug, PartialEq)]
@@ -182,10 +182,10 @@ impl FakeRunner {
                     * (p.i_chg.min(100.0) / 50.0).powf(0.25)
                     * (p.capacity_ah.min(40.0) / 10.0).powf(0.1);
         }
-        v /= match case.model {
-            ModelChoice::SingleTrackDq => 1.0,
-            ModelChoice::SingleTrackConstantEfficiency => 0.998,
-            ModelChoice::PointMass => 0.97,
+        v /= match case.model.name() {
+            "pm" => 0.97,
+            "st-ce" => 0.998,
+            _ => 1.0,
         };
         let c = if case.scheme == "trapezoidal" {
             3e-5
@@ -339,7 +339,7 @@ impl FakeRunner {
         let f_x: Vec<f64> = (0..n).map(|k| m * ax[k] + p.drag * u[k] * u[k]).collect();
         let p_w: Vec<f64> = (0..n).map(|k| f_x[k] * u[k]).collect();
         let controls: Vec<String>;
-        if case.model == ModelChoice::PointMass {
+        if case.model.name() == "pm" {
             cols.push(("F_x_N", f_x.clone()));
             cols.push(("a_y_mps2", ay.clone()));
             controls = vec!["F_x_N".into(), "a_y_mps2".into()];
@@ -585,11 +585,7 @@ impl CaseRunner for FakeRunner {
             None => 40,
         };
         let n_nodes = traj.len();
-        let per_node = if case.model == ModelChoice::PointMass {
-            6
-        } else {
-            17
-        };
+        let per_node = if case.model.name() == "pm" { 6 } else { 17 };
         if let Some(factory) = &self.sinks {
             let mut sink = factory.sink(case);
             let path: Vec<[f32; 2]> = traj
@@ -695,12 +691,14 @@ mod tests {
             name: "c".into(),
             track: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"),
             car: Table::new(),
-            model: ModelChoice::SingleTrackDq,
+            model: crate::case::ModelChoice::parse("st-dq").unwrap(),
             battery: true,
             ds_m: 5.0,
             scheme: "hermite-simpson".into(),
             solver: Table::new(),
-            homotopy: ModelChoice::SingleTrackDq.default_homotopy(),
+            homotopy: crate::case::ModelChoice::parse("st-dq")
+                .unwrap()
+                .default_homotopy(),
             warm_start_from: None,
         }
     }
@@ -776,9 +774,11 @@ mod tests {
     #[test]
     fn the_point_mass_has_its_own_columns() {
         let mut c = case();
-        c.model = ModelChoice::PointMass;
+        c.model = crate::case::ModelChoice::parse("pm").unwrap();
         c.battery = false;
-        c.homotopy = ModelChoice::PointMass.default_homotopy();
+        c.homotopy = crate::case::ModelChoice::parse("pm")
+            .unwrap()
+            .default_homotopy();
         let o = FakeRunner::new().run(&c, None);
         let t = o.trajectory.unwrap();
         assert!(t.column("F_x_N").is_some());

@@ -92,7 +92,7 @@
 //! `model.name`, `model.battery`, `model.homotopy`, `solver.<option>` and
 //! `car.<component>.<parameter>`. The workbench checks the first six; the
 //! runner checks the solver options and the car paths against the real
-//! parameter struct ([`overrides::apply_overrides`] does that strictly).
+//! parameter struct ([`apex_lap::overrides::apply_overrides`] does that strictly).
 //!
 //! Each case is compared with its reference (lap time difference in s and
 //! %) and warm-started from it. An ensemble's members vary its reference.
@@ -107,7 +107,7 @@ pub mod execute;
 pub mod fake;
 mod manifest;
 pub mod output;
-pub mod overrides;
+pub use apex_lap::overrides;
 pub mod plot;
 pub mod rng;
 #[cfg(feature = "rerun")]

@@ -13,7 +13,7 @@ use serde::Deserialize;
 use toml::{Table, Value};
 
 use crate::case::{Case, ModelChoice, Stage};
-use crate::overrides::{flatten, set_path, split_path};
+use apex_lap::overrides::{flatten, set_path, split_path};
 
 /// The paths of the fixed sections, for messages.
 pub(crate) const KNOWN_PATHS: &str = "track.path, mesh.ds_m, mesh.scheme, model.name, \
@@ -155,7 +155,7 @@ impl Config {
             track: PathBuf::new(),
             ds_m: f64::NAN,
             scheme: apex_ocp::Scheme::default().name().to_string(),
-            model: ModelChoice::SingleTrackDq,
+            model: ModelChoice::parse("st-dq").unwrap(),
             battery: None,
             homotopy: None,
             solver: Table::new(),
@@ -199,9 +199,7 @@ impl Config {
                 let s = value
                     .as_str()
                     .ok_or_else(|| expected("a model name", value))?;
-                let model = ModelChoice::from_name(s).ok_or_else(|| {
-                    format!("unknown model `{s}`, expected one of: pm, st-ce, st-dq")
-                })?;
+                let model = ModelChoice::parse(s).map_err(|e| e.to_string())?;
                 if model != self.model {
                     self.homotopy = None;
                 }
@@ -226,12 +224,10 @@ impl Config {
                 }
                 let mut stages = Vec::new();
                 for item in items {
-                    let stage = item.as_str().and_then(Stage::from_name).ok_or_else(|| {
-                        format!(
-                            "unknown homotopy stage {item}, expected one of: {}",
-                            Stage::NAMES.join(", ")
-                        )
-                    })?;
+                    let stage = item
+                        .as_str()
+                        .ok_or_else(|| format!("expected a stage name, got {item}"))
+                        .and_then(|s| Stage::parse(s).map_err(|e| e.to_string()))?;
                     if stages.contains(&stage) {
                         return Err(format!("the stage `{stage}` appears twice"));
                     }
@@ -274,7 +270,7 @@ impl Config {
                 return Err((
                     "model.battery".into(),
                     format!(
-                        "the model `{}` has no battery (spec section 8): set model.battery = \"off\" or choose st-ce or st-dq",
+                        "the model `{}` has no battery (spec section 8): set model.battery = \"off\" or choose a model with one",
                         self.model
                     ),
                 ));
@@ -284,8 +280,8 @@ impl Config {
         let homotopy = match &self.homotopy {
             None => self.model.default_homotopy(),
             Some(h) => {
-                if h.last() != Some(&Stage::Model(self.model)) {
-                    let names: Vec<&str> = h.iter().map(|s| s.name()).collect();
+                if h.last() != Some(&Stage::Model(self.model.clone())) {
+                    let names: Vec<String> = h.iter().map(|s| s.name()).collect();
                     return Err((
                         "model.homotopy".into(),
                         format!(
@@ -302,7 +298,7 @@ impl Config {
             name: name.to_string(),
             track: self.track.clone(),
             car: self.car.clone(),
-            model: self.model,
+            model: self.model.clone(),
             battery,
             ds_m: self.ds_m,
             scheme: self.scheme.clone(),
@@ -375,8 +371,11 @@ mod tests {
         assert!(e.contains("hermite-simpson"), "{e}");
         c.set("mesh.scheme", &Value::from("hs"), &d).unwrap();
         assert_eq!(c.scheme, "hermite-simpson");
-        let e = c.set("model.name", &Value::from("st"), &d).unwrap_err();
-        assert!(e.contains("unknown model `st`"), "{e}");
+        let e = c.set("model.name", &Value::from("st-x"), &d).unwrap_err();
+        assert!(
+            e.contains("st-x") && e.contains("pm, st, st-ce, st-dq"),
+            "{e}"
+        );
         let e = c.set("mesh.dsm", &Value::Float(1.0), &d).unwrap_err();
         assert!(e.contains("unknown parameter path `mesh.dsm`"), "{e}");
         let e = c

@@ -9,7 +9,7 @@
 //! the car spends in them. The thresholds are fixed, documented constants:
 //! they classify the solution, they are not tuning knobs of the solve.
 
-use apex_model::{Battery, Car};
+use apex_model::{BatteryModel, Car};
 use apex_ocp::Trajectory;
 use serde::{Deserialize, Serialize};
 
@@ -93,12 +93,11 @@ impl LapShape {
         let accelerating = |k: usize| ax[k] > ACCELERATING_MPS2;
         let full_power = car.generator.max_output_w(&car.engine) * FULL_POWER;
 
-        let limits = match car.battery.build() {
-            Battery::Shepherd(b) if battery_on => {
-                Some((b.max_discharge_current_a, b.max_charge_current_a))
-            }
-            _ => None,
-        };
+        let battery = car.battery.build();
+        let limits = (battery_on && battery.is_enabled()).then(|| {
+            let (chg, dis) = battery.current_limits_a();
+            (dis, chg)
+        });
         let (dis, chg, between) = match limits {
             Some((i_dis, i_chg)) => {
                 let at_dis = |k: usize| i_b[k] >= (1.0 - LIMIT_BAND) * i_dis;

@@ -15,8 +15,8 @@ use crate::case::{Case, CaseRunner};
 use crate::ensemble::{EnsembleKind, EnsembleSpec, MAX_MEMBERS, parse_all};
 use crate::error::StudyError;
 use crate::manifest::{Config, RawManifest, check_name};
-use crate::overrides::flatten;
 use crate::source::{Seg, Source, key};
+use apex_lap::overrides::flatten;
 
 /// (parameter path, manifest location) of the values that made a case.
 type Origins = Vec<(String, Vec<Seg>)>;

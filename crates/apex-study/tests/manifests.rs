@@ -52,8 +52,8 @@ fn the_paper_experiment_is_battery_on_and_off_on_mugello() {
     assert_eq!(on.name, "battery-on");
     assert!(on.track.ends_with("shared/tracks/Mugello.kappa.csv"));
     assert_eq!(
-        (on.model, on.battery, off.battery),
-        (ModelChoice::SingleTrackDq, true, false)
+        (on.model.clone(), on.battery, off.battery),
+        (ModelChoice::parse("st-dq").unwrap(), true, false)
     );
     assert_eq!(study.cases[1].reference, Some(0));
     assert_eq!(off.warm_start_from.as_deref(), Some("battery-on"));
@@ -68,7 +68,10 @@ fn defaults_are_resolved() {
     assert_eq!(c.name, "baseline");
     assert_eq!(c.scheme, "hermite-simpson");
     assert!(c.battery);
-    assert_eq!(c.homotopy, ModelChoice::SingleTrackDq.default_homotopy());
+    assert_eq!(
+        c.homotopy,
+        ModelChoice::parse("st-dq").unwrap().default_homotopy()
+    );
     assert_eq!(c.track, sb.dir.join("track.csv"));
     let study = sb
         .load(&BASE.replace("name = \"st-dq\"", "name = \"pm\""))
@@ -77,7 +80,7 @@ fn defaults_are_resolved() {
     assert!(!c.battery);
     assert_eq!(
         c.homotopy,
-        [Stage::Qss, Stage::Model(ModelChoice::PointMass)]
+        [Stage::Qss, Stage::Model(ModelChoice::parse("pm").unwrap())]
     );
 }
 
@@ -112,13 +115,13 @@ warm_start = false
     assert_eq!(c.ds_m, 2.5);
     assert_eq!(c.solver["tol"], Value::Float(1e-6));
     assert_eq!(
-        (c.model, c.battery),
-        (ModelChoice::SingleTrackConstantEfficiency, false)
+        (c.model.clone(), c.battery),
+        (ModelChoice::parse("st-ce").unwrap(), false)
     );
     // A new model brings its own default homotopy.
     assert_eq!(
         c.homotopy.last(),
-        Some(&Stage::Model(ModelChoice::SingleTrackConstantEfficiency))
+        Some(&Stage::Model(ModelChoice::parse("st-ce").unwrap()))
     );
     let paths: Vec<&str> = study.cases[1]
         .parameters
@@ -171,8 +174,8 @@ fn each_class_of_error_names_the_field() {
         ),
         // Unknown names.
         (
-            BASE.replace("name = \"st-dq\"", "name = \"st\""),
-            "m.toml:11:1: model.name: unknown model `st`, expected one of: pm, st-ce, st-dq",
+            BASE.replace("name = \"st-dq\"", "name = \"st-x\""),
+            "m.toml:11:1: model.name: unknown model `st-x`, expected one of: pm, st, st-ce, st-dq",
         ),
         (
             BASE.replace("ds_m = 10.0", "ds_m = 10.0\nscheme = \"rk4\""),
@@ -180,7 +183,7 @@ fn each_class_of_error_names_the_field() {
         ),
         (
             format!("{BASE}homotopy = [\"qss\", \"st-xx\"]\n"),
-            "m.toml:12:1: model.homotopy: unknown homotopy stage \"st-xx\"",
+            "m.toml:12:1: model.homotopy: unknown homotopy stage `st-xx`",
         ),
         // Wrong types.
         (

@@ -69,9 +69,9 @@ fn the_real_solver_logs_its_iterations() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../tracks/oval.toml"
     ));
-    case.model = ModelChoice::PointMass;
+    case.model = ModelChoice::parse("pm").unwrap();
     case.battery = false;
-    case.homotopy = ModelChoice::PointMass.default_homotopy();
+    case.homotopy = ModelChoice::parse("pm").unwrap().default_homotopy();
     let path = sb.dir.join("solver.rrd");
     let recorder = RerunRecorder::create(&path).unwrap();
     let runner = ApexRunner::new().with_sinks(Arc::new(recorder.clone()));

@@ -21,7 +21,12 @@ fn track(file: &str) -> PathBuf {
 }
 
 fn solve(file: &str, battery: bool, lap_range: (f64, f64)) {
-    solve_model(ModelChoice::SingleTrackDq, file, battery, lap_range);
+    solve_model(
+        ModelChoice::parse("st-dq").unwrap(),
+        file,
+        battery,
+        lap_range,
+    );
 }
 
 fn solve_model(model: ModelChoice, file: &str, battery: bool, lap_range: (f64, f64)) {
@@ -29,7 +34,7 @@ fn solve_model(model: ModelChoice, file: &str, battery: bool, lap_range: (f64, f
         name: format!("{model}-{file}-{}", if battery { "on" } else { "off" }),
         track: track(file),
         car: toml::Table::new(),
-        model,
+        model: model.clone(),
         battery,
         ds_m: 5.0,
         scheme: apex_ocp::Scheme::default().name().into(),
@@ -91,7 +96,7 @@ fn catalunya_battery_on() {
 fn mugello_constant_efficiency_battery_on() {
     // Measured 142.029 s (`qss, pm, st-ce-wide, st-ce`).
     solve_model(
-        ModelChoice::SingleTrackConstantEfficiency,
+        ModelChoice::parse("st-ce").unwrap(),
         "Mugello.kappa.csv",
         true,
         (140.6, 143.5),

@@ -20,8 +20,9 @@ pub struct SolveArgs {
     /// Track file: centreline CSV, curvature profile CSV, fastest-lap XML or apex track TOML.
     #[arg(long)]
     track: PathBuf,
-    /// Vehicle model: point mass, single track with constant-efficiency motor, or with the d-q PMS motor.
-    #[arg(long, default_value = "st-dq", value_parser = ["pm", "st-ce", "st-dq"])]
+    /// Vehicle model, one of the model registry's (`apex solve --help` lists
+    /// them with their descriptions).
+    #[arg(long, default_value = "st-dq", value_parser = model_values())]
     model: String,
     /// Battery on or off (single-track models).
     #[arg(long, value_enum, default_value_t = OnOff::On)]
@@ -37,9 +38,8 @@ pub struct SolveArgs {
     /// the car's tables, e.g. `[battery]\ncapacity_ah = 20.0`).
     #[arg(long)]
     vehicle: Option<PathBuf>,
-    /// Homotopy stages, comma separated (default: qss, pm, then --model;
-    /// for st-ce and st-dq first the model at twenty times the smoothing:
-    /// qss,pm,st-dq-wide,st-dq and qss,pm,st-ce-wide,st-ce).
+    /// Homotopy stages, comma separated: `qss`, model names and their
+    /// `NAME-wide` stages (default: the model's own, e.g. qss,pm,st-dq-wide,st-dq).
     #[arg(long, value_delimiter = ',')]
     homotopy: Option<Vec<String>>,
     /// Solver settings as TOML (the `[solver]` table of a manifest).
@@ -51,6 +51,16 @@ pub struct SolveArgs {
     /// Write `trajectory.csv` into this directory.
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+/// The registry's models as clap's accepted values, with their descriptions.
+fn model_values() -> clap::builder::PossibleValuesParser {
+    let values = apex_model::registry::models().into_iter().map(|m| {
+        let name: &'static str = Box::leak(m.name.into_boxed_str());
+        let help: &'static str = Box::leak(m.description.into_boxed_str());
+        clap::builder::PossibleValue::new(name).help(help)
+    });
+    clap::builder::PossibleValuesParser::new(values)
 }
 
 /// Battery switch.
@@ -69,19 +79,12 @@ fn read_table(path: &PathBuf, what: &str) -> anyhow::Result<toml::Table> {
 }
 
 fn build_case(args: &SolveArgs) -> anyhow::Result<Case> {
-    let model = ModelChoice::from_name(&args.model).expect("clap checks the model name");
+    let model = ModelChoice::parse(&args.model).context("--model")?;
     let homotopy = match &args.homotopy {
         None => model.default_homotopy(),
         Some(names) => names
             .iter()
-            .map(|n| {
-                Stage::from_name(n.trim()).with_context(|| {
-                    format!(
-                        "--homotopy: unknown stage '{n}', expected one of: {}",
-                        Stage::NAMES.join(", ")
-                    )
-                })
-            })
+            .map(|n| Stage::parse(n.trim()).context("--homotopy"))
             .collect::<anyhow::Result<_>>()?,
     };
     Ok(Case {
@@ -91,8 +94,8 @@ fn build_case(args: &SolveArgs) -> anyhow::Result<Case> {
             Some(p) => read_table(p, "vehicle")?,
             None => toml::Table::new(),
         },
-        model,
         battery: model.has_battery() && args.battery == OnOff::On,
+        model,
         ds_m: args.ds,
         scheme: args.scheme.clone(),
         solver: match &args.solver {

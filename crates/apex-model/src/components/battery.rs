@@ -8,13 +8,17 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::dual::Dual;
 use crate::error::{ModelError, check};
+use crate::hyperdual::HyperDual;
+use crate::open::{compose, dispatch, handle, spec_trait};
 use crate::scalar::{Scalar, cst};
 
 /// Coulomb per ampere-hour.
 pub const COULOMB_PER_AH: f64 = 3600.0;
 
-/// The physics of a battery, statically dispatched (generic methods).
+/// The physics of a battery, written once, generic over the scalar
+/// (implement it with [`BatterySpec`] to add a battery from another crate).
 pub trait BatteryModel {
     /// Whether the battery takes part in the problem (states `Q_b`, `P_b`).
     fn is_enabled(&self) -> bool;
@@ -50,7 +54,7 @@ pub trait BatteryModel {
 /// current is NaN; the bound [`max_power_w`](Self::max_power_w) keeps the
 /// solver away from there.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct ShepherdBattery {
     /// Nominal voltage `E_0` [V] (spec: 200).
     pub nominal_voltage_v: f64,
@@ -203,7 +207,7 @@ impl ShepherdBattery {
 /// "battery disabled"). Its capacity and charge are only reported
 /// (`Q_b_C`, `soc` columns of `trajectory.csv`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct DisabledBattery {
     /// Capacity `Q_max` [Ah] of the idle battery (spec: 10).
     pub capacity_ah: f64,
@@ -258,92 +262,137 @@ impl BatteryModel for DisabledBattery {
     }
 }
 
-/// The closed set of battery models (static dispatch by `match`).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Battery {
-    /// The spec's model.
-    Shepherd(ShepherdBattery),
-    /// No battery in the problem.
-    Disabled(DisabledBattery),
+/// The scalar methods of [`BatteryModel`] in one number type (object safe).
+pub trait BatteryAt<S> {
+    /// `open_circuit_voltage(x[0])`.
+    fn open_circuit_voltage_at(&self, x: [S; 1]) -> S;
+    /// `current(x[0], x[1])`.
+    fn current_at(&self, x: [S; 2]) -> S;
 }
 
-macro_rules! dispatch {
-    ($self:ident, $b:ident => $e:expr) => {
-        match $self {
-            Battery::Shepherd($b) => $e,
-            Battery::Disabled($b) => $e,
-        }
-    };
+impl<T: BatteryModel, S: Scalar> BatteryAt<S> for T {
+    #[inline(always)]
+    fn open_circuit_voltage_at(&self, x: [S; 1]) -> S {
+        self.open_circuit_voltage(x[0])
+    }
+    #[inline(always)]
+    fn current_at(&self, x: [S; 2]) -> S {
+        self.current(x[0], x[1])
+    }
+}
+
+/// The object-safe side of a [`BatteryModel`] (implemented for every one).
+pub trait DynBattery:
+    BatteryAt<f64>
+    + BatteryAt<Dual<2>>
+    + BatteryAt<HyperDual<2>>
+    + BatteryAt<Dual<5>>
+    + BatteryAt<HyperDual<5>>
+    + std::fmt::Debug
+    + Send
+    + Sync
+{
+    /// [`BatteryModel::is_enabled`].
+    fn is_enabled_dyn(&self) -> bool;
+    /// [`BatteryModel::capacity_c`].
+    fn capacity_c_dyn(&self) -> f64;
+    /// [`BatteryModel::charge_window_c`].
+    fn charge_window_c_dyn(&self) -> (f64, f64);
+    /// [`BatteryModel::initial_charge_c`].
+    fn initial_charge_c_dyn(&self) -> f64;
+    /// [`BatteryModel::current_limits_a`].
+    fn current_limits_a_dyn(&self) -> (f64, f64);
+    /// [`BatteryModel::power_bound_w`].
+    fn power_bound_w_dyn(&self) -> f64;
+}
+
+impl<T: BatteryModel + std::fmt::Debug + Send + Sync> DynBattery for T {
+    fn is_enabled_dyn(&self) -> bool {
+        BatteryModel::is_enabled(self)
+    }
+    fn capacity_c_dyn(&self) -> f64 {
+        BatteryModel::capacity_c(self)
+    }
+    fn charge_window_c_dyn(&self) -> (f64, f64) {
+        BatteryModel::charge_window_c(self)
+    }
+    fn initial_charge_c_dyn(&self) -> f64 {
+        BatteryModel::initial_charge_c(self)
+    }
+    fn current_limits_a_dyn(&self) -> (f64, f64) {
+        BatteryModel::current_limits_a(self)
+    }
+    fn power_bound_w_dyn(&self) -> f64 {
+        BatteryModel::power_bound_w(self)
+    }
+}
+
+handle! {
+    /// A battery of any crate, ready to evaluate ([`BatterySpec::build`]).
+    Battery: DynBattery, BatteryModel
 }
 
 impl BatteryModel for Battery {
     fn is_enabled(&self) -> bool {
-        dispatch!(self, b => b.is_enabled())
+        self.0.is_enabled_dyn()
     }
     fn capacity_c(&self) -> f64 {
-        dispatch!(self, b => b.capacity_c())
+        self.0.capacity_c_dyn()
     }
     fn charge_window_c(&self) -> (f64, f64) {
-        dispatch!(self, b => b.charge_window_c())
+        self.0.charge_window_c_dyn()
     }
     fn initial_charge_c(&self) -> f64 {
-        dispatch!(self, b => b.initial_charge_c())
+        self.0.initial_charge_c_dyn()
     }
     fn current_limits_a(&self) -> (f64, f64) {
-        dispatch!(self, b => b.current_limits_a())
+        self.0.current_limits_a_dyn()
     }
     fn power_bound_w(&self) -> f64 {
-        dispatch!(self, b => b.power_bound_w())
+        self.0.power_bound_w_dyn()
     }
+    #[inline(always)]
     fn open_circuit_voltage<S: Scalar>(&self, q_c: S) -> S {
-        dispatch!(self, b => b.open_circuit_voltage(q_c))
+        dispatch!(
+            S,
+            &*self.0,
+            BatteryAt::open_circuit_voltage_at,
+            [q_c],
+            [],
+            compose
+        )
     }
+    #[inline(always)]
     fn current<S: Scalar>(&self, q_c: S, p_bl: S) -> S {
-        dispatch!(self, b => b.current(q_c, p_bl))
+        dispatch!(S, &*self.0, BatteryAt::current_at, [q_c, p_bl], [], compose)
     }
 }
 
-/// Description of a battery as read from TOML (`[battery]`, tagged by `type`).
-#[typetag::serde(tag = "type")]
-pub trait BatterySpec: std::fmt::Debug + Send + Sync {
-    /// The evaluable model.
-    fn build(&self) -> Battery;
-    /// Checks the parameters; `section` is the TOML path used in messages.
-    fn validate(&self, section: &str) -> Result<(), ModelError>;
-    /// A boxed copy (makes `Box<dyn BatterySpec>` `Clone`).
-    fn clone_box(&self) -> Box<dyn BatterySpec>;
+spec_trait! {
+    /// Description of a battery as read from TOML (`[battery]`, tagged by `type`).
+    BatterySpec => Battery
 }
 
 #[typetag::serde(name = "Shepherd")]
 impl BatterySpec for ShepherdBattery {
     fn build(&self) -> Battery {
-        Battery::Shepherd(self.clone())
+        Battery::new(self.clone())
     }
     fn validate(&self, section: &str) -> Result<(), ModelError> {
         ShepherdBattery::validate(self, section)
     }
-    fn clone_box(&self) -> Box<dyn BatterySpec> {
-        Box::new(self.clone())
-    }
+    crate::spec_common!(BatterySpec);
 }
 
 #[typetag::serde(name = "Disabled")]
 impl BatterySpec for DisabledBattery {
     fn build(&self) -> Battery {
-        Battery::Disabled(self.clone())
+        Battery::new(self.clone())
     }
     fn validate(&self, section: &str) -> Result<(), ModelError> {
         DisabledBattery::validate(self, section)
     }
-    fn clone_box(&self) -> Box<dyn BatterySpec> {
-        Box::new(self.clone())
-    }
-}
-
-impl Clone for Box<dyn BatterySpec> {
-    fn clone(&self) -> Self {
-        self.clone_box()
-    }
+    crate::spec_common!(BatterySpec);
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ use crate::error::{ModelError, check};
 
 /// Rigid-body and aerodynamic parameters of the car.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Chassis {
     /// Mass `m` [kg] (spec: 1050).
     pub mass_kg: f64,

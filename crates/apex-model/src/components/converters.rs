@@ -12,7 +12,7 @@ use crate::smooth::{flow, smin};
 
 /// Internal combustion engine (`[engine]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Engine {
     /// Maximum engine power `P_e,max` [W] (spec: 125 kW).
     pub max_power_w: f64,
@@ -33,7 +33,7 @@ impl Engine {
 
 /// Generator driven by the engine (`[generator]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Generator {
     /// Efficiency `eta_g` [-] (spec [R3]: 0.96).
     pub efficiency: f64,
@@ -65,7 +65,7 @@ impl Generator {
 
 /// Rectifier between generator and DC link (`[rectifier]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Rectifier {
     /// Efficiency `eta_r` [-] (spec: 0.96).
     pub efficiency: f64,
@@ -92,7 +92,7 @@ impl Rectifier {
 
 /// DC/DC converter between battery and DC link (`[dcdc]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct DcDc {
     /// Efficiency `eta_dc` [-] (spec: 0.96).
     pub efficiency: f64,
@@ -120,7 +120,7 @@ impl DcDc {
 
 /// Inverter between DC link and motor (`[inverter]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Inverter {
     /// Efficiency `eta_i` [-] (spec: 0.96).
     pub efficiency: f64,
@@ -147,7 +147,7 @@ impl Inverter {
 
 /// Transmission from motor shaft to wheels, tyres included (`[transmission]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Transmission {
     /// Efficiency `eta_t` [-], tyre losses included (spec: 0.85).
     pub efficiency: f64,
@@ -185,7 +185,7 @@ impl Transmission {
 
 /// Brakes and the split of the longitudinal force between the axles (`[brakes]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Brakes {
     /// Share `r_b` [-] of the braking force on the front axle (spec: 0.60).
     pub front_share: f64,

@@ -2,12 +2,13 @@
 //!
 //! The fixed stages (engine and generator, rectifier, DC/DC converter,
 //! inverter, transmission, brakes, chassis) are plain parameter structs with
-//! generic methods. The swappable ones (battery, motor, tyre) are a
-//! statically dispatched component trait ([`BatteryModel`], [`MotorModel`],
-//! [`TyreModel`]) implemented by each variant and by a closed enum that
-//! `match`es over the variants, plus an object-safe, `typetag`-registered
-//! description trait ([`BatterySpec`], [`MotorSpec`], [`TyreSpec`]) that
-//! TOML deserialises and that builds the enum (see the crate documentation).
+//! generic methods. The swappable ones (battery, motor, tyre) are open: a
+//! component trait generic over the scalar ([`BatteryModel`],
+//! [`MotorModel`], [`TyreModel`]) that any crate may implement, a handle
+//! ([`Battery`], [`Motor`], [`Tyre`]) that owns any implementor behind an
+//! object-safe companion trait (`crate::open`), and a `typetag`-registered
+//! description trait ([`BatterySpec`], [`MotorSpec`], [`TyreSpec`]) that TOML
+//! deserialises by its `type` key and that builds the handle.
 
 pub mod battery;
 pub mod chassis;
@@ -15,10 +16,13 @@ pub mod converters;
 pub mod motor;
 pub mod tyre;
 
-pub use battery::{Battery, BatteryModel, BatterySpec, DisabledBattery, ShepherdBattery};
+pub use battery::{
+    Battery, BatteryAt, BatteryModel, BatterySpec, DisabledBattery, DynBattery, ShepherdBattery,
+};
 pub use chassis::Chassis;
 pub use converters::{Brakes, DcDc, Engine, Generator, Inverter, Rectifier, Transmission};
 pub use motor::{
-    ConstantEfficiencyMotor, DqOperatingPoint, DqPms, Motor, MotorModel, MotorOutput, MotorSpec,
+    ConstantEfficiencyMotor, DqOperatingPoint, DqPms, DynMotor, MAX_MOTOR_LIMITS,
+    MAX_MOTOR_SIGNALS, Motor, MotorAt, MotorModel, MotorOutput, MotorSpec,
 };
-pub use tyre::{LinearTyre, MagicFormulaTyre, Tyre, TyreModel, TyreSpec, Tyres};
+pub use tyre::{DynTyre, LinearTyre, MagicFormulaTyre, Tyre, TyreAt, TyreModel, TyreSpec, Tyres};

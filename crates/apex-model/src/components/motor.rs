@@ -2,13 +2,24 @@
 //! synchronous machine and the constant-efficiency variant.
 //!
 //! TOML (`[motor]`): `type = "DqPms"` with the fields of [`DqPms`], or
-//! `type = "ConstantEfficiency"` with those of [`ConstantEfficiencyMotor`].
+//! `type = "ConstantEfficiency"` with those of [`ConstantEfficiencyMotor`];
+//! a field left out takes the variant's default. Other crates add variants
+//! by implementing [`MotorModel`] and [`MotorSpec`] (docs/extending.md).
 
 use serde::{Deserialize, Serialize};
 
+use crate::dual::Dual;
 use crate::error::{ModelError, check};
+use crate::hyperdual::HyperDual;
+use crate::open::{compose, dispatch, handle, spec_trait};
 use crate::scalar::Scalar;
 use crate::smooth::flow;
+use crate::vehicle::PathConstraint;
+
+/// The most path constraints a motor may add ([`MotorModel::limits`]).
+pub const MAX_MOTOR_LIMITS: usize = 2;
+/// The most derived signals a motor may write ([`MotorModel::signal_names`]).
+pub const MAX_MOTOR_SIGNALS: usize = 4;
 
 /// The electrical operating point of a d-q machine with `i_d = 0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,22 +43,131 @@ pub struct DqOperatingPoint<S> {
 pub struct MotorOutput<S> {
     /// Shaft power `P_m` [W] (positive motoring).
     pub p_m: S,
-    /// Electrical state, for the models that have one (the d-q machine).
-    pub dq: Option<DqOperatingPoint<S>>,
+    /// The values of the motor's path constraints, in the order of
+    /// [`MotorModel::limits`] (the entries past them are unused).
+    pub limits: [S; MAX_MOTOR_LIMITS],
 }
 
-/// The physics of a motor, statically dispatched (generic methods).
+impl MotorOutput<HyperDual<2>> {
+    /// The output in the caller's number type from its jet in `(P_i, omega)`
+    /// (see [`crate::open`]).
+    pub fn compose<S: Scalar>(self, x: [S; 2]) -> MotorOutput<S> {
+        MotorOutput {
+            p_m: compose(x, self.p_m),
+            limits: self.limits.map(|l| compose(x, l)),
+        }
+    }
+}
+
+/// The physics of a motor, written once, generic over the scalar.
+///
+/// Implement it (with [`MotorSpec`] for the TOML side) to add a motor from
+/// another crate; the single-track model adds the motor's
+/// [`limits`](Self::limits) as path constraints and writes its
+/// [`signals`](Self::signals) to `trajectory.csv`.
 pub trait MotorModel {
-    /// Shaft power (and electrical state) for inverter output `P_i` [W] at
-    /// motor speed `omega` [rad/s]; `eps` [W] is the smoothing width of the
-    /// one-way efficiencies.
+    /// Shaft power and the values of the limits for inverter output `P_i`
+    /// [W] at motor speed `omega` [rad/s]; `eps` [W] is the smoothing width
+    /// of the one-way efficiencies.
     fn evaluate<S: Scalar>(&self, p_i: S, omega: S, eps: f64) -> MotorOutput<S>;
     /// The constant efficiency used by the point-mass power limit (spec
     /// section 8: `P_w,max = eta_g eta_r eta_i eta_m eta_t P_e,max`).
     fn nominal_efficiency(&self) -> f64;
-    /// Whether [`MotorOutput::dq`] is present, i.e. the motor adds the
-    /// current and voltage path constraints.
-    fn has_electrical_limits(&self) -> bool;
+    /// The motor's path constraints `lower <= limits[k] <= upper`, at most
+    /// [`MAX_MOTOR_LIMITS`], dimensionless and of order one (none by default).
+    fn limits(&self) -> Vec<PathConstraint> {
+        Vec::new()
+    }
+    /// Names of the derived signals (`trajectory.csv` columns with units,
+    /// e.g. `"T_m_Nm"`), at most [`MAX_MOTOR_SIGNALS`] (none by default).
+    fn signal_names(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
+    /// The derived signals at `(P_i, omega)`, in the order of the names.
+    fn signals(&self, p_i: f64, omega: f64, eps: f64) -> [f64; MAX_MOTOR_SIGNALS] {
+        let _ = (p_i, omega, eps);
+        [0.0; MAX_MOTOR_SIGNALS]
+    }
+}
+
+/// [`MotorModel::evaluate`] in one number type (object safe).
+pub trait MotorAt<S> {
+    /// `evaluate(x[0], x[1], eps)`.
+    fn evaluate_at(&self, x: [S; 2], eps: f64) -> MotorOutput<S>;
+}
+
+impl<T: MotorModel, S: Scalar> MotorAt<S> for T {
+    #[inline(always)]
+    fn evaluate_at(&self, x: [S; 2], eps: f64) -> MotorOutput<S> {
+        self.evaluate(x[0], x[1], eps)
+    }
+}
+
+/// The object-safe side of a [`MotorModel`] (implemented for every one).
+pub trait DynMotor:
+    MotorAt<f64>
+    + MotorAt<Dual<2>>
+    + MotorAt<HyperDual<2>>
+    + MotorAt<Dual<5>>
+    + MotorAt<HyperDual<5>>
+    + std::fmt::Debug
+    + Send
+    + Sync
+{
+    /// [`MotorModel::nominal_efficiency`].
+    fn nominal_efficiency_dyn(&self) -> f64;
+    /// [`MotorModel::limits`].
+    fn limits_dyn(&self) -> Vec<PathConstraint>;
+    /// [`MotorModel::signal_names`].
+    fn signal_names_dyn(&self) -> Vec<&'static str>;
+    /// [`MotorModel::signals`].
+    fn signals_dyn(&self, p_i: f64, omega: f64, eps: f64) -> [f64; MAX_MOTOR_SIGNALS];
+}
+
+impl<T: MotorModel + std::fmt::Debug + Send + Sync> DynMotor for T {
+    fn nominal_efficiency_dyn(&self) -> f64 {
+        MotorModel::nominal_efficiency(self)
+    }
+    fn limits_dyn(&self) -> Vec<PathConstraint> {
+        MotorModel::limits(self)
+    }
+    fn signal_names_dyn(&self) -> Vec<&'static str> {
+        MotorModel::signal_names(self)
+    }
+    fn signals_dyn(&self, p_i: f64, omega: f64, eps: f64) -> [f64; MAX_MOTOR_SIGNALS] {
+        MotorModel::signals(self, p_i, omega, eps)
+    }
+}
+
+handle! {
+    /// A motor of any crate, ready to evaluate ([`MotorSpec::build`]).
+    Motor: DynMotor, MotorModel
+}
+
+impl MotorModel for Motor {
+    #[inline(always)]
+    fn evaluate<S: Scalar>(&self, p_i: S, omega: S, eps: f64) -> MotorOutput<S> {
+        dispatch!(
+            S,
+            &*self.0,
+            MotorAt::evaluate_at,
+            [p_i, omega],
+            [eps],
+            |x, o: MotorOutput<HyperDual<2>>| o.compose(x)
+        )
+    }
+    fn nominal_efficiency(&self) -> f64 {
+        self.0.nominal_efficiency_dyn()
+    }
+    fn limits(&self) -> Vec<PathConstraint> {
+        self.0.limits_dyn()
+    }
+    fn signal_names(&self) -> Vec<&'static str> {
+        self.0.signal_names_dyn()
+    }
+    fn signals(&self, p_i: f64, omega: f64, eps: f64) -> [f64; MAX_MOTOR_SIGNALS] {
+        self.0.signals_dyn(p_i, omega, eps)
+    }
 }
 
 /// Permanent-magnet synchronous machine in the d-q frame, `i_d = 0`, in
@@ -64,7 +184,7 @@ pub trait MotorModel {
 /// With `i_d = 0` the voltage limit caps the speed at
 /// `omega < v_dc / (sqrt 3 p lambda)` whatever the current ([R16]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct DqPms {
     /// Pole pairs `p` [-] (spec: 6).
     pub pole_pairs: u32,
@@ -146,8 +266,11 @@ impl DqPms {
     }
 }
 
-impl MotorModel for DqPms {
-    fn evaluate<S: Scalar>(&self, p_i: S, omega: S, _eps: f64) -> MotorOutput<S> {
+impl DqPms {
+    /// The electrical operating point for inverter output `P_i` [W] at
+    /// motor speed `omega` [rad/s].
+    #[inline(always)]
+    pub fn operating_point<S: Scalar>(&self, p_i: S, omega: S) -> (S, DqOperatingPoint<S>) {
         let p = f64::from(self.pole_pairs);
         let c = self.copper_loss_constant();
         let t_em = p_i * 2.0 / (omega + (omega * omega + p_i * (4.0 * c)).sqrt());
@@ -157,30 +280,60 @@ impl MotorModel for DqPms {
         let v_d = -pw * i_q * self.inductance_h;
         let v_q = i_q * self.stator_resistance_ohm + pw * self.rotor_flux_wb;
         let v_max_sq = self.dc_link_voltage_v * self.dc_link_voltage_v / 3.0;
+        let dq = DqOperatingPoint {
+            t_em,
+            i_q,
+            v_d,
+            v_q,
+            current_ratio: i_q / self.max_current_a,
+            voltage_ratio: (v_d * v_d + v_q * v_q) / v_max_sq,
+        };
+        (p_m, dq)
+    }
+}
+
+impl MotorModel for DqPms {
+    #[inline(always)]
+    fn evaluate<S: Scalar>(&self, p_i: S, omega: S, _eps: f64) -> MotorOutput<S> {
+        let (p_m, dq) = self.operating_point(p_i, omega);
         MotorOutput {
             p_m,
-            dq: Some(DqOperatingPoint {
-                t_em,
-                i_q,
-                v_d,
-                v_q,
-                current_ratio: i_q / self.max_current_a,
-                voltage_ratio: (v_d * v_d + v_q * v_q) / v_max_sq,
-            }),
+            limits: [dq.current_ratio, dq.voltage_ratio],
         }
     }
     fn nominal_efficiency(&self) -> f64 {
         self.nominal_efficiency
     }
-    fn has_electrical_limits(&self) -> bool {
-        true
+    fn limits(&self) -> Vec<PathConstraint> {
+        let inf = f64::INFINITY;
+        vec![
+            PathConstraint {
+                name: "motor current i_q / i_q,max",
+                lower: -1.0,
+                upper: 1.0,
+                scale: 1.0,
+            },
+            PathConstraint {
+                name: "motor voltage (v_d^2+v_q^2) / (v_dc^2/3)",
+                lower: -inf,
+                upper: 1.0,
+                scale: 1.0,
+            },
+        ]
+    }
+    fn signal_names(&self) -> Vec<&'static str> {
+        vec!["i_q_A", "v_motor_V", "T_em_Nm"]
+    }
+    fn signals(&self, p_i: f64, omega: f64, _eps: f64) -> [f64; MAX_MOTOR_SIGNALS] {
+        let (_, dq) = self.operating_point(p_i, omega);
+        [dq.i_q, dq.v_d.hypot(dq.v_q), dq.t_em, 0.0]
     }
 }
 
 /// Constant-efficiency motor: `P_m = flow(P_i, eta_m)`, no electrical
 /// constraints (spec section 4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct ConstantEfficiencyMotor {
     /// Efficiency `eta_m` [-] (spec: 0.95).
     pub efficiency: f64,
@@ -203,88 +356,39 @@ impl MotorModel for ConstantEfficiencyMotor {
     fn evaluate<S: Scalar>(&self, p_i: S, _omega: S, eps: f64) -> MotorOutput<S> {
         MotorOutput {
             p_m: flow(p_i, self.efficiency, eps),
-            dq: None,
+            limits: [S::zero(); MAX_MOTOR_LIMITS],
         }
     }
     fn nominal_efficiency(&self) -> f64 {
         self.efficiency
     }
-    fn has_electrical_limits(&self) -> bool {
-        false
-    }
 }
 
-/// The closed set of motor models (static dispatch by `match`).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Motor {
-    /// d-q PMS machine.
-    DqPms(DqPms),
-    /// Constant efficiency.
-    ConstantEfficiency(ConstantEfficiencyMotor),
-}
-
-impl MotorModel for Motor {
-    fn evaluate<S: Scalar>(&self, p_i: S, omega: S, eps: f64) -> MotorOutput<S> {
-        match self {
-            Motor::DqPms(m) => m.evaluate(p_i, omega, eps),
-            Motor::ConstantEfficiency(m) => m.evaluate(p_i, omega, eps),
-        }
-    }
-    fn nominal_efficiency(&self) -> f64 {
-        match self {
-            Motor::DqPms(m) => m.nominal_efficiency(),
-            Motor::ConstantEfficiency(m) => m.nominal_efficiency(),
-        }
-    }
-    fn has_electrical_limits(&self) -> bool {
-        match self {
-            Motor::DqPms(m) => m.has_electrical_limits(),
-            Motor::ConstantEfficiency(m) => m.has_electrical_limits(),
-        }
-    }
-}
-
-/// Description of a motor as read from TOML (`[motor]`, tagged by `type`).
-#[typetag::serde(tag = "type")]
-pub trait MotorSpec: std::fmt::Debug + Send + Sync {
-    /// The evaluable model.
-    fn build(&self) -> Motor;
-    /// Checks the parameters; `section` is the TOML path used in messages.
-    fn validate(&self, section: &str) -> Result<(), ModelError>;
-    /// A boxed copy (makes `Box<dyn MotorSpec>` `Clone`).
-    fn clone_box(&self) -> Box<dyn MotorSpec>;
+spec_trait! {
+    /// Description of a motor as read from TOML (`[motor]`, tagged by `type`).
+    MotorSpec => Motor
 }
 
 #[typetag::serde(name = "DqPms")]
 impl MotorSpec for DqPms {
     fn build(&self) -> Motor {
-        Motor::DqPms(self.clone())
+        Motor::new(self.clone())
     }
     fn validate(&self, section: &str) -> Result<(), ModelError> {
         DqPms::validate(self, section)
     }
-    fn clone_box(&self) -> Box<dyn MotorSpec> {
-        Box::new(self.clone())
-    }
+    crate::spec_common!(MotorSpec);
 }
 
 #[typetag::serde(name = "ConstantEfficiency")]
 impl MotorSpec for ConstantEfficiencyMotor {
     fn build(&self) -> Motor {
-        Motor::ConstantEfficiency(self.clone())
+        Motor::new(self.clone())
     }
     fn validate(&self, section: &str) -> Result<(), ModelError> {
         ConstantEfficiencyMotor::validate(self, section)
     }
-    fn clone_box(&self) -> Box<dyn MotorSpec> {
-        Box::new(self.clone())
-    }
-}
-
-impl Clone for Box<dyn MotorSpec> {
-    fn clone(&self) -> Self {
-        self.clone_box()
-    }
+    crate::spec_common!(MotorSpec);
 }
 
 #[cfg(test)]
@@ -349,8 +453,11 @@ mod tests {
             ),
         ];
         for (w, p, t, iq, pm, vd, vq, vr) in cases {
-            let o = m.evaluate(p, w, 500.0);
-            let dq = o.dq.unwrap();
+            let (p_m, dq) = m.operating_point(p, w);
+            let o = MotorOutput {
+                p_m,
+                limits: [0.0; 2],
+            };
             assert!(close(dq.t_em, t, 1e-13), "{} {t}", dq.t_em);
             assert!(close(dq.i_q, iq, 1e-13));
             assert!(close(o.p_m, pm, 1e-13));
@@ -367,7 +474,7 @@ mod tests {
     fn constant_efficiency_far_from_zero() {
         let m = ConstantEfficiencyMotor::default();
         let o = m.evaluate(1e6, 100.0, 500.0);
-        assert!(o.dq.is_none());
+        assert!(m.limits().is_empty());
         assert!(close(o.p_m, 0.95e6, 1e-6));
         assert!(close(m.evaluate(-1e6, 100.0, 500.0).p_m, -1e6 / 0.95, 1e-6));
     }
@@ -378,7 +485,7 @@ mod tests {
         for &(w, p) in &[(270.0, 50e3), (200.0, -40e3), (400.0, 1e3)] {
             let f = |w: f64, p: f64| {
                 let o = m.evaluate(p, w, 500.0);
-                [o.p_m, o.dq.unwrap().voltage_ratio]
+                [o.p_m, o.limits[1]]
             };
             let ow = m.evaluate(Dual64::from(p), Dual64::from(w).derivative(), 500.0);
             let op = m.evaluate(Dual64::from(p).derivative(), Dual64::from(w), 500.0);
@@ -389,8 +496,8 @@ mod tests {
             let fp: Vec<f64> = (0..2)
                 .map(|k| (f(w, p + hp)[k] - f(w, p - hp)[k]) / (2.0 * hp))
                 .collect();
-            let adw = [ow.p_m.eps, ow.dq.unwrap().voltage_ratio.eps];
-            let adp = [op.p_m.eps, op.dq.unwrap().voltage_ratio.eps];
+            let adw = [ow.p_m.eps, ow.limits[1].eps];
+            let adp = [op.p_m.eps, op.limits[1].eps];
             for k in 0..2 {
                 assert!(close(adw[k], fw[k], 1e-6), "{k}: {} {}", adw[k], fw[k]);
                 assert!(close(adp[k], fp[k], 1e-6), "{k}: {} {}", adp[k], fp[k]);

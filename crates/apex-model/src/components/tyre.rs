@@ -7,10 +7,14 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::dual::Dual;
 use crate::error::{ModelError, check};
+use crate::hyperdual::HyperDual;
+use crate::open::{compose, dispatch, handle, spec_trait};
 use crate::scalar::Scalar;
 
-/// The physics of a tyre, statically dispatched (generic methods).
+/// The physics of a tyre, written once, generic over the scalar (implement
+/// it with [`TyreSpec`] to add a tyre from another crate).
 ///
 /// Slip is the small-angle slip angle of spec section 5 \[rad\]; loads and
 /// forces in newton. The adherence limit is the friction ellipse
@@ -29,7 +33,7 @@ pub trait TyreModel {
 
 /// The paper's tyre: `F = K N slip` (spec section 5).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct LinearTyre {
     /// Non-dimensional cornering stiffness `K` [1/rad] (spec: 20).
     pub cornering_stiffness_per_rad: f64,
@@ -83,7 +87,7 @@ impl TyreModel for LinearTyre {
 /// so that the cornering stiffness is `K = B C mu`. A variant beyond the
 /// paper: the friction ellipse uses the same `mu`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct MagicFormulaTyre {
     /// Stiffness factor `B` [1/rad].
     pub stiffness_factor: f64,
@@ -171,88 +175,108 @@ impl TyreModel for MagicFormulaTyre {
     }
 }
 
-/// The closed set of tyre models (static dispatch by `match`).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Tyre {
-    /// The paper's linear tyre.
-    Linear(LinearTyre),
-    /// Pacejka's Magic Formula.
-    MagicFormula(MagicFormulaTyre),
+/// [`TyreModel::lateral_force`] in one number type (object safe).
+pub trait TyreAt<S> {
+    /// `lateral_force(x[0], x[1])`.
+    fn lateral_force_at(&self, x: [S; 2]) -> S;
+}
+
+impl<T: TyreModel, S: Scalar> TyreAt<S> for T {
+    #[inline(always)]
+    fn lateral_force_at(&self, x: [S; 2]) -> S {
+        self.lateral_force(x[0], x[1])
+    }
+}
+
+/// The object-safe side of a [`TyreModel`] (implemented for every one).
+pub trait DynTyre:
+    TyreAt<f64>
+    + TyreAt<Dual<2>>
+    + TyreAt<HyperDual<2>>
+    + TyreAt<Dual<5>>
+    + TyreAt<HyperDual<5>>
+    + std::fmt::Debug
+    + Send
+    + Sync
+{
+    /// [`TyreModel::friction_coefficient`].
+    fn friction_coefficient_dyn(&self) -> f64;
+    /// [`TyreModel::cornering_stiffness_per_rad`].
+    fn cornering_stiffness_per_rad_dyn(&self) -> f64;
+    /// [`TyreModel::slip_for_force`].
+    fn slip_for_force_dyn(&self, force: f64, load: f64) -> f64;
+}
+
+impl<T: TyreModel + std::fmt::Debug + Send + Sync> DynTyre for T {
+    fn friction_coefficient_dyn(&self) -> f64 {
+        TyreModel::friction_coefficient(self)
+    }
+    fn cornering_stiffness_per_rad_dyn(&self) -> f64 {
+        TyreModel::cornering_stiffness_per_rad(self)
+    }
+    fn slip_for_force_dyn(&self, force: f64, load: f64) -> f64 {
+        TyreModel::slip_for_force(self, force, load)
+    }
+}
+
+handle! {
+    /// A tyre of any crate, ready to evaluate ([`TyreSpec::build`]).
+    Tyre: DynTyre, TyreModel
 }
 
 impl TyreModel for Tyre {
+    #[inline(always)]
     fn lateral_force<S: Scalar>(&self, slip: S, load: S) -> S {
-        match self {
-            Tyre::Linear(t) => t.lateral_force(slip, load),
-            Tyre::MagicFormula(t) => t.lateral_force(slip, load),
-        }
+        dispatch!(
+            S,
+            &*self.0,
+            TyreAt::lateral_force_at,
+            [slip, load],
+            [],
+            compose
+        )
     }
     fn friction_coefficient(&self) -> f64 {
-        match self {
-            Tyre::Linear(t) => t.friction_coefficient(),
-            Tyre::MagicFormula(t) => t.friction_coefficient(),
-        }
+        self.0.friction_coefficient_dyn()
     }
     fn cornering_stiffness_per_rad(&self) -> f64 {
-        match self {
-            Tyre::Linear(t) => t.cornering_stiffness_per_rad(),
-            Tyre::MagicFormula(t) => t.cornering_stiffness_per_rad(),
-        }
+        self.0.cornering_stiffness_per_rad_dyn()
     }
     fn slip_for_force(&self, force: f64, load: f64) -> f64 {
-        match self {
-            Tyre::Linear(t) => t.slip_for_force(force, load),
-            Tyre::MagicFormula(t) => t.slip_for_force(force, load),
-        }
+        self.0.slip_for_force_dyn(force, load)
     }
 }
 
-/// Description of a tyre as read from TOML (tagged by `type`).
-#[typetag::serde(tag = "type")]
-pub trait TyreSpec: std::fmt::Debug + Send + Sync {
-    /// The evaluable model.
-    fn build(&self) -> Tyre;
-    /// Checks the parameters; `section` is the TOML path used in messages.
-    fn validate(&self, section: &str) -> Result<(), ModelError>;
-    /// A boxed copy (makes `Box<dyn TyreSpec>` `Clone`).
-    fn clone_box(&self) -> Box<dyn TyreSpec>;
+spec_trait! {
+    /// Description of a tyre as read from TOML (tagged by `type`).
+    TyreSpec => Tyre
 }
 
 #[typetag::serde(name = "Linear")]
 impl TyreSpec for LinearTyre {
     fn build(&self) -> Tyre {
-        Tyre::Linear(self.clone())
+        Tyre::new(self.clone())
     }
     fn validate(&self, section: &str) -> Result<(), ModelError> {
         LinearTyre::validate(self, section)
     }
-    fn clone_box(&self) -> Box<dyn TyreSpec> {
-        Box::new(self.clone())
-    }
+    crate::spec_common!(TyreSpec);
 }
 
 #[typetag::serde(name = "MagicFormula")]
 impl TyreSpec for MagicFormulaTyre {
     fn build(&self) -> Tyre {
-        Tyre::MagicFormula(self.clone())
+        Tyre::new(self.clone())
     }
     fn validate(&self, section: &str) -> Result<(), ModelError> {
         MagicFormulaTyre::validate(self, section)
     }
-    fn clone_box(&self) -> Box<dyn TyreSpec> {
-        Box::new(self.clone())
-    }
-}
-
-impl Clone for Box<dyn TyreSpec> {
-    fn clone(&self) -> Self {
-        self.clone_box()
-    }
+    crate::spec_common!(TyreSpec);
 }
 
 /// The two axles' tyres (`[tyres.front]`, `[tyres.rear]`).
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Tyres {
     /// Front axle.
     pub front: Box<dyn TyreSpec>,

@@ -128,13 +128,11 @@ impl SingleTrack {
         drv.add_gradient(&grad1(&d.adh_f), 1.0, row(jac, nz, l.c_adh_f));
         y[l.c_adh_r] = d.adh_r.re;
         drv.add_gradient(&grad1(&d.adh_r), 1.0, row(jac, nz, l.c_adh_r));
-        if let (Some(dq), Some(ci), Some(cv)) = (tr.motor.dq, l.c_iq, l.c_vr) {
-            y[ci] = dq.current_ratio.re;
+        for (k, &c) in l.c_motor[..l.n_motor].iter().enumerate() {
+            let limit = &tr.motor.limits[k];
+            y[c] = limit.re;
             self.pt_map
-                .add_gradient(&grad1(&dq.current_ratio), 1.0, row(jac, nz, ci));
-            y[cv] = dq.voltage_ratio.re;
-            self.pt_map
-                .add_gradient(&grad1(&dq.voltage_ratio), 1.0, row(jac, nz, cv));
+                .add_gradient(&grad1(limit), 1.0, row(jac, nz, c));
         }
 
         // battery block
@@ -199,9 +197,8 @@ impl SingleTrack {
         drv.add_hessian(&hess2(&chassis), 1.0, hess, nz);
         // second order through P_w, and the motor limits, in (p_dc, u)
         let mut h_pt = scaled(&hess2(&tr.p_t), grad2(&chassis)[4]);
-        if let (Some(dq), Some(ci), Some(cv)) = (tr.motor.dq, l.c_iq, l.c_vr) {
-            add_scaled(&mut h_pt, &hess2(&dq.current_ratio), w[ci]);
-            add_scaled(&mut h_pt, &hess2(&dq.voltage_ratio), w[cv]);
+        for (k, &c) in l.c_motor[..l.n_motor].iter().enumerate() {
+            add_scaled(&mut h_pt, &hess2(&tr.motor.limits[k]), w[c]);
         }
         self.pt_map.add_hessian(&h_pt, 1.0, hess, nz);
 

@@ -1,6 +1,8 @@
 //! Where each state, control, output and constraint of the single-track
 //! model sits, with the battery enabled or not.
 
+use crate::components::MAX_MOTOR_LIMITS;
+
 /// Indices into `z = [x; u]` (states in spec order, then controls) and
 /// into `y = [dx/ds; c; l]`. The derivative of state `k` is output row `k`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -51,10 +53,11 @@ pub struct Layout {
     pub c_adh_r: usize,
     /// Output row of the battery current constraint (battery enabled).
     pub c_ib: Option<usize>,
-    /// Output row of the motor current constraint (d-q motor).
-    pub c_iq: Option<usize>,
-    /// Output row of the motor voltage constraint (d-q motor).
-    pub c_vr: Option<usize>,
+    /// Output rows of the motor's own constraints
+    /// ([`crate::MotorModel::limits`]): the first `n_motor` entries.
+    pub c_motor: [usize; MAX_MOTOR_LIMITS],
+    /// Number of motor constraints (the d-q motor's current and voltage: 2).
+    pub n_motor: usize,
     /// Output row of the running cost.
     pub l: usize,
 }
@@ -65,8 +68,13 @@ pub const MAX_NZ: usize = 15;
 pub const MAX_NY: usize = 17;
 
 impl Layout {
-    /// The layout for a battery on/off and a motor with/without electrical limits.
-    pub fn new(battery: bool, dq: bool) -> Self {
+    /// The layout for a battery on/off and a motor with `n_motor` limits
+    /// (at most [`MAX_MOTOR_LIMITS`]).
+    pub fn new(battery: bool, n_motor: usize) -> Self {
+        assert!(
+            n_motor <= MAX_MOTOR_LIMITS,
+            "a motor has at most {MAX_MOTOR_LIMITS} limits"
+        );
         let mut i = 0;
         let mut next = || {
             i += 1;
@@ -97,8 +105,10 @@ impl Layout {
         let c_adh_f = next_c();
         let c_adh_r = next_c();
         let c_ib = battery.then(&mut next_c);
-        let c_iq = dq.then(&mut next_c);
-        let c_vr = dq.then(&mut next_c);
+        let mut c_motor = [usize::MAX; MAX_MOTOR_LIMITS];
+        for c in c_motor.iter_mut().take(n_motor) {
+            *c = next_c();
+        }
         let l = next_c();
         Self {
             nx,
@@ -124,8 +134,8 @@ impl Layout {
             c_adh_f,
             c_adh_r,
             c_ib,
-            c_iq,
-            c_vr,
+            c_motor,
+            n_motor,
             l,
         }
     }
@@ -137,7 +147,7 @@ mod tests {
 
     #[test]
     fn sizes() {
-        let full = Layout::new(true, true);
+        let full = Layout::new(true, 2);
         assert_eq!(
             (full.nx, full.nu, full.nc, full.nz, full.ny),
             (11, 4, 5, 15, 17)
@@ -146,8 +156,8 @@ mod tests {
             (full.q, full.pb, full.de, full.jh),
             (Some(1), Some(8), 10, 14)
         );
-        assert_eq!((full.c_adh_f, full.c_vr, full.l), (11, Some(15), 16));
-        let off = Layout::new(false, false);
+        assert_eq!((full.c_adh_f, full.c_motor[1], full.l), (11, 15, 16));
+        let off = Layout::new(false, 0);
         assert_eq!((off.nx, off.nu, off.nc, off.nz, off.ny), (9, 3, 2, 12, 12));
         assert_eq!((off.u, off.ph, off.de, off.wd, off.jh), (1, 7, 8, 9, 11));
         assert!(full.nz <= MAX_NZ && full.ny <= MAX_NY);

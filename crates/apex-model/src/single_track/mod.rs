@@ -28,7 +28,7 @@ pub mod physics;
 
 use crate::ad::LocalMap;
 use crate::bounds::*;
-use crate::components::{BatteryModel, MotorModel, TyreModel};
+use crate::components::{BatteryModel, MAX_MOTOR_LIMITS, MAX_MOTOR_SIGNALS, MotorModel, TyreModel};
 use crate::error::ModelError;
 use crate::kinematics::{heading_per_metre, lateral_rate, time_per_metre};
 use crate::params::Car;
@@ -48,6 +48,8 @@ pub struct SingleTrack {
     controls: Vec<Variable>,
     constraints: Vec<PathConstraint>,
     derived_names: Vec<&'static str>,
+    /// How many of the motor's signals are derived columns.
+    n_motor_signals: usize,
     /// `(u, v, n, alpha)`: the kinematics block.
     kin_map: LocalMap<4>,
     /// `(eta_r P_g + P_b, u)`: the powertrain block.
@@ -73,8 +75,19 @@ impl SingleTrack {
         car.validate()?;
         let phys = Physics::from_car(car);
         let battery = phys.pt.battery.is_enabled();
-        let dq = phys.pt.motor.has_electrical_limits();
-        let layout = Layout::new(battery, dq);
+        let motor_limits = phys.pt.motor.limits();
+        let motor_signals = phys.pt.motor.signal_names();
+        if motor_limits.len() > MAX_MOTOR_LIMITS || motor_signals.len() > MAX_MOTOR_SIGNALS {
+            return Err(ModelError::invalid(
+                "motor",
+                motor_limits.len() as f64,
+                format!(
+                    "a motor may add at most {MAX_MOTOR_LIMITS} limits and \
+                     {MAX_MOTOR_SIGNALS} signals"
+                ),
+            ));
+        }
+        let layout = Layout::new(battery, motor_limits.len());
         let inf = f64::INFINITY;
 
         let mut states = vec![var("t_s", -inf, inf, 100.0, false)];
@@ -148,15 +161,11 @@ impl SingleTrack {
             let (chg, dis) = phys.pt.battery.current_limits_a();
             constraints.push(pc("battery current i_b / i_b,dis", -chg / dis, 1.0));
         }
-        if dq {
-            constraints.push(pc("motor current i_q / i_q,max", -1.0, 1.0));
-            constraints.push(pc("motor voltage (v_d^2+v_q^2) / (v_dc^2/3)", -inf, 1.0));
-        }
+        constraints.extend(motor_limits);
 
         let mut derived_names = vec!["ax_mps2", "ay_mps2", "i_b_A"];
-        if dq {
-            derived_names.extend(["i_q_A", "v_motor_V", "T_em_Nm"]);
-        }
+        let motor_signals_len = motor_signals.len();
+        derived_names.extend(motor_signals);
         derived_names.extend([
             "N_f_N",
             "N_r_N",
@@ -187,7 +196,11 @@ impl SingleTrack {
         };
         let battery_map = l.q.zip(l.pb).map(|(q, pb)| LocalMap::select([q, pb]));
 
-        let motor = if dq { "st-dq" } else { "st-ce" };
+        let motor = match crate::open::variant_name(&car.motor).as_str() {
+            "DqPms" => "st-dq".to_string(),
+            "ConstantEfficiency" => "st-ce".to_string(),
+            other => format!("st, {other} motor"),
+        };
         let name = format!("{motor} (battery {})", if battery { "on" } else { "off" });
         Ok(Self {
             name,
@@ -197,6 +210,7 @@ impl SingleTrack {
             controls,
             constraints,
             derived_names,
+            n_motor_signals: motor_signals_len,
             kin_map,
             pt_map,
             battery_map,
@@ -244,9 +258,8 @@ impl SingleTrack {
             y[q] = -ib * tp;
             y[c] = ib / self.max_discharge_current();
         }
-        if let (Some(dq), Some(ci), Some(cv)) = (d.traction.motor.dq, l.c_iq, l.c_vr) {
-            y[ci] = dq.current_ratio;
-            y[cv] = dq.voltage_ratio;
+        for (k, &c) in l.c_motor[..l.n_motor].iter().enumerate() {
+            y[c] = d.traction.motor.limits[k];
         }
         y[l.l] = p.regularisation_rate(z[l.wd], z[l.jg], jb, z[l.jh]) * tp;
     }
@@ -360,10 +373,10 @@ impl VehicleModel for SingleTrack {
         put(d.ax);
         put(d.ay);
         put(ib);
-        if let Some(dq) = dr.traction.motor.dq {
-            put(dq.i_q);
-            put(dq.v_d.hypot(dq.v_q));
-            put(dq.t_em);
+        let omega = p.pt.transmission.motor_speed(z[l.u]);
+        let signals = p.pt.motor.signals(dr.traction.p_i, omega, p.pt.eps);
+        for &x in &signals[..self.n_motor_signals] {
+            put(x);
         }
         put(d.n_f);
         put(d.n_r);

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use apex_model::components::MagicFormulaTyre;
-use apex_model::{Car, ModelChoice, RoadPoint, VehicleModel};
+use apex_model::{Car, RoadPoint, VehicleModel};
 
 /// A small deterministic generator (xorshift64*), so tests need no `rand`.
 pub struct Rng(u64);
@@ -24,19 +24,30 @@ impl Rng {
     }
 }
 
+/// The model names with their battery suffixes (the registry's own models).
+pub const MODEL_NAMES: [&str; 7] = [
+    "pm",
+    "st-ce",
+    "st-dq",
+    "st-ce-battery",
+    "st-dq-battery",
+    "st-ce-nobattery",
+    "st-dq-nobattery",
+];
+
 /// Every vehicle variant, by name.
 pub fn variants() -> Vec<(String, Box<dyn VehicleModel>)> {
     let car = Car::default();
-    let mut out: Vec<(String, Box<dyn VehicleModel>)> = ModelChoice::NAMES[..]
+    let mut out: Vec<(String, Box<dyn VehicleModel>)> = MODEL_NAMES
         .iter()
         .filter(|n| **n != "st-ce" && **n != "st-dq")
         .map(|n| {
-            let m = ModelChoice::parse(n).unwrap().build(&car).unwrap();
+            let m = apex_model::registry::build(n, &car).unwrap();
             (n.to_string(), m)
         })
         .collect();
     // single track with Magic Formula tyres (curvature factor != 0)
-    let mut mf = ModelChoice::parse("st-dq").unwrap().apply(&car);
+    let mut mf = apex_model::registry::resolve("st-dq", &car).unwrap().1;
     let t = MagicFormulaTyre {
         curvature_factor: -0.3,
         ..Default::default()
@@ -45,7 +56,7 @@ pub fn variants() -> Vec<(String, Box<dyn VehicleModel>)> {
     mf.tyres.rear = Box::new(t);
     out.push((
         "st-dq magic formula".into(),
-        ModelChoice::parse("st-dq").unwrap().build(&mf).unwrap(),
+        apex_model::registry::build("st-dq", &mf).unwrap(),
     ));
     out
 }

@@ -9,7 +9,7 @@
 
 use toml::{Table, Value};
 
-use crate::error::StudyError;
+use crate::LapError;
 
 /// Splits `a.b.c` into its segments; every segment must be non-empty.
 pub fn split_path(path: &str) -> Result<Vec<&str>, String> {
@@ -85,12 +85,8 @@ fn flatten_into(table: &Table, prefix: &mut Vec<String>, out: &mut Vec<(Vec<Stri
 /// A table whose `type` key (a `typetag` variant such as `motor.type =
 /// "ConstantEfficiency"`) differs from the base's replaces the base table
 /// whole, since the fields of one variant mean nothing to another: the
-/// override must then give every field of the new variant.
-pub fn apply_overrides(
-    base: &mut Table,
-    overrides: &Table,
-    prefix: &str,
-) -> Result<(), StudyError> {
+/// fields the override does not give take the new variant's defaults.
+pub fn apply_overrides(base: &mut Table, overrides: &Table, prefix: &str) -> Result<(), LapError> {
     for (key, value) in overrides {
         let path = if prefix.is_empty() {
             key.clone()
@@ -99,7 +95,7 @@ pub fn apply_overrides(
         };
         let Some(slot) = base.get_mut(key) else {
             let known: Vec<&str> = base.keys().map(String::as_str).collect();
-            return Err(StudyError::invalid(
+            return Err(LapError::invalid(
                 path,
                 format!("no such parameter; expected one of: {}", known.join(", ")),
             ));
@@ -117,7 +113,7 @@ pub fn apply_overrides(
             }
             (Value::Table(b), other) => {
                 let known: Vec<&str> = b.keys().map(String::as_str).collect();
-                return Err(StudyError::invalid(
+                return Err(LapError::invalid(
                     path,
                     format!(
                         "expected a table of parameters ({}), got a {}",
@@ -132,21 +128,21 @@ pub fn apply_overrides(
     Ok(())
 }
 
-fn coerce(base: &Value, value: &Value, path: &str) -> Result<Value, StudyError> {
+fn coerce(base: &Value, value: &Value, path: &str) -> Result<Value, LapError> {
     match (base, value) {
         (Value::Float(_), Value::Integer(i)) => Ok(Value::Float(*i as f64)),
         (Value::Integer(_), Value::Float(f)) => {
             if f.fract() == 0.0 && f.abs() < 9.0e15 {
                 Ok(Value::Integer(*f as i64))
             } else {
-                Err(StudyError::invalid(
+                Err(LapError::invalid(
                     path,
                     format!("expected an integer, got {f}"),
                 ))
             }
         }
         (b, v) if std::mem::discriminant(b) == std::mem::discriminant(v) => Ok(v.clone()),
-        (b, v) => Err(StudyError::invalid(
+        (b, v) => Err(LapError::invalid(
             path,
             format!("expected a {}, got a {} ({v})", b.type_str(), v.type_str()),
         )),
