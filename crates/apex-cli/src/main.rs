@@ -29,6 +29,10 @@ enum Command {
     Solve(commands::solve::SolveArgs),
     /// Run an experiment manifest: cases, ensembles, results and plots.
     Run(commands::run::RunArgs),
+    /// Build the summary of a run split into shards (apex run --shard I/N).
+    Merge(commands::merge::MergeArgs),
+    /// Write (and submit) a Slurm job array running an experiment's shards.
+    Slurm(commands::slurm::SlurmArgs),
 }
 
 fn main() -> ExitCode {
@@ -37,12 +41,26 @@ fn main() -> ExitCode {
         Command::Track(cmd) => commands::track::run(cmd),
         Command::Solve(args) => commands::solve::run(args),
         Command::Run(args) => commands::run::run(args),
+        Command::Merge(args) => commands::merge::run(args),
+        Command::Slurm(args) => commands::slurm::run(args),
     };
     match outcome {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            // (what a file held may be quoted: no raw control characters)
+            eprintln!("error: {}", safe_text(&format!("{err:#}")));
             ExitCode::from(2)
         }
     }
+}
+
+/// `s` with control characters other than newlines and tabs escaped.
+fn safe_text(s: &str) -> String {
+    s.chars()
+        .map(|c| match c {
+            '\n' | '\t' => c.to_string(),
+            c if c.is_control() => c.escape_default().to_string(),
+            c => c.to_string(),
+        })
+        .collect()
 }

@@ -50,6 +50,15 @@ pub enum StudyError {
         /// What is wrong and what was expected.
         message: String,
     },
+    /// A result directory cannot be used as asked (not an apex result
+    /// directory, results of another manifest, cases missing at a merge).
+    #[error("{}: {message}", dir.display())]
+    ResultDir {
+        /// The result directory.
+        dir: PathBuf,
+        /// What is wrong, and what to do about it.
+        message: String,
+    },
     /// The thread pool could not be built.
     #[error("building a pool of {threads} threads: {message}")]
     ThreadPool {

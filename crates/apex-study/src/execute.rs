@@ -83,6 +83,116 @@ pub fn run_study(
     options: &RunOptions,
     progress: &dyn Progress,
 ) -> Result<RunReport, StudyError> {
+    let n = study.cases.len();
+    let all = vec![true; n];
+    let run = run_waves(study, runner, options, progress, &all, &NoSink, true)?;
+    let mut outcomes = run.outcomes;
+    let mut warm_started = run.warm_started;
+    // Duplicates get their original's outcome.
+    for i in 0..n {
+        if let Some(j) = study.cases[i].duplicate_of {
+            outcomes[i] = outcomes[j].clone();
+            warm_started[i] = warm_started[j];
+        }
+    }
+    let outcomes = outcomes
+        .into_iter()
+        .map(|o| o.unwrap_or_else(|| CaseOutcome::failed("not run (internal error: no wave)")))
+        .collect();
+    Ok(RunReport {
+        outcomes,
+        warm_started,
+        wall_time_s: run.wall_time_s,
+        threads: run.threads,
+        runner: runner.name(),
+    })
+}
+
+/// Receives each case's outcome as soon as it is solved, on the worker
+/// thread that solved it (the result files of [`crate::persist`]).
+pub trait CaseSink: Sync {
+    /// Case `index` of [`Study::cases`] ended with `outcome`;
+    /// `warm_started` says whether it got its reference's outcome.
+    fn case_done(&self, index: usize, outcome: &CaseOutcome, warm_started: bool);
+}
+
+/// A [`CaseSink`] that keeps nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoSink;
+
+impl CaseSink for NoSink {
+    fn case_done(&self, _: usize, _: &CaseOutcome, _: bool) {}
+}
+
+/// What [`run_selected`] did.
+#[derive(Clone, Copy, Debug)]
+pub struct SelectedRun {
+    /// Cases solved.
+    pub solved: usize,
+    /// Wall time of the solves \[s\].
+    pub wall_time_s: f64,
+    /// Worker threads used.
+    pub threads: usize,
+}
+
+/// Runs the cases with `solve[i]` set (never duplicates), in the same waves
+/// and with the same warm starts as [`run_study`], handing every outcome to
+/// `sink` as soon as it is known. Every case a selected case warm-starts
+/// from must be selected too ([`with_references`]), or the case starts
+/// cold. Outcomes are dropped once no later case needs them as a warm
+/// start, so memory does not grow with the ensemble.
+pub fn run_selected(
+    study: &Study,
+    runner: &dyn CaseRunner,
+    options: &RunOptions,
+    progress: &dyn Progress,
+    solve: &[bool],
+    sink: &dyn CaseSink,
+) -> Result<SelectedRun, StudyError> {
+    let run = run_waves(study, runner, options, progress, solve, sink, false)?;
+    Ok(SelectedRun {
+        solved: run.solved,
+        wall_time_s: run.wall_time_s,
+        threads: run.threads,
+    })
+}
+
+/// `wanted` and every case the wanted cases warm-start from, directly or
+/// through their references (duplicates stand for their originals).
+pub fn with_references(study: &Study, wanted: &[bool]) -> Vec<bool> {
+    let mut solve = vec![false; study.cases.len()];
+    for (i, _) in wanted.iter().enumerate().filter(|(_, w)| **w) {
+        let mut at = Some(study.cases[i].duplicate_of.unwrap_or(i));
+        // A chain is never longer than the study (references point back).
+        for _ in 0..=study.cases.len() {
+            let Some(c) = at else { break };
+            if solve[c] {
+                break;
+            }
+            solve[c] = true;
+            at = warm_source(study, c);
+        }
+    }
+    solve
+}
+
+struct Waves {
+    outcomes: Vec<Option<CaseOutcome>>,
+    warm_started: Vec<bool>,
+    solved: usize,
+    wall_time_s: f64,
+    threads: usize,
+}
+
+fn run_waves(
+    study: &Study,
+    runner: &dyn CaseRunner,
+    options: &RunOptions,
+    progress: &dyn Progress,
+    solve: &[bool],
+    sink: &dyn CaseSink,
+    keep_all: bool,
+) -> Result<Waves, StudyError> {
     let threads = options
         .threads
         .filter(|&t| t > 0)
@@ -97,12 +207,20 @@ pub fn run_study(
         })?;
 
     let n = study.cases.len();
-    let waves = waves(study);
-    let to_solve = study
-        .cases
-        .iter()
-        .filter(|c| c.duplicate_of.is_none())
-        .count();
+    let selected = |i: usize| solve.get(i).copied().unwrap_or(false);
+    let waves: Vec<Vec<usize>> = waves(study)
+        .into_iter()
+        .map(|w| w.into_iter().filter(|&i| selected(i)).collect::<Vec<_>>())
+        .filter(|w| !w.is_empty())
+        .collect();
+    let to_solve: usize = waves.iter().map(Vec::len).sum();
+    // How many selected cases still have to start from each case's outcome.
+    let mut pending_users = vec![0usize; n];
+    for i in (0..n).filter(|&i| selected(i)) {
+        if let Some(r) = warm_source(study, i) {
+            pending_users[r] += 1;
+        }
+    }
     progress.start(to_solve);
 
     let start = Instant::now();
@@ -121,7 +239,8 @@ pub fn run_study(
                 .and_then(|r| outcomes[r].as_ref())
                 .filter(|o| !matches!(o.status, Status::Failed(_)));
             progress.case_started(&planned.case);
-            let outcome = solve(runner, &planned.case, warm);
+            let outcome = solve_case(runner, &planned.case, warm);
+            sink.case_done(i, &outcome, warm.is_some());
             progress.case_finished(&planned.case, &outcome);
             (i, outcome, warm.is_some())
         };
@@ -132,27 +251,24 @@ pub fn run_study(
         for (i, outcome, warm) in done {
             outcomes[i] = Some(outcome);
             warm_started[i] = warm;
+            if let Some(r) = warm_source(study, i) {
+                pending_users[r] = pending_users[r].saturating_sub(1);
+            }
+        }
+        if !keep_all {
+            for (o, users) in outcomes.iter_mut().zip(&pending_users) {
+                if *users == 0 {
+                    *o = None;
+                }
+            }
         }
     }
-    let wall_time_s = start.elapsed().as_secs_f64();
-
-    // Duplicates get their original's outcome.
-    for i in 0..n {
-        if let Some(j) = study.cases[i].duplicate_of {
-            outcomes[i] = outcomes[j].clone();
-            warm_started[i] = warm_started[j];
-        }
-    }
-    let outcomes = outcomes
-        .into_iter()
-        .map(|o| o.unwrap_or_else(|| CaseOutcome::failed("not run (internal error: no wave)")))
-        .collect();
-    Ok(RunReport {
+    Ok(Waves {
         outcomes,
         warm_started,
-        wall_time_s,
+        solved: to_solve,
+        wall_time_s: start.elapsed().as_secs_f64(),
         threads,
-        runner: runner.name(),
     })
 }
 
@@ -201,7 +317,7 @@ fn waves(study: &Study) -> Vec<Vec<usize>> {
     waves
 }
 
-fn solve(runner: &dyn CaseRunner, case: &Case, warm: Option<&CaseOutcome>) -> CaseOutcome {
+fn solve_case(runner: &dyn CaseRunner, case: &Case, warm: Option<&CaseOutcome>) -> CaseOutcome {
     let mut outcome = match catch_unwind(AssertUnwindSafe(|| runner.run(case, warm))) {
         Ok(o) => o,
         Err(payload) => {

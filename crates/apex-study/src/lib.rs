@@ -108,12 +108,14 @@ pub mod fake;
 mod manifest;
 pub mod output;
 pub mod overrides;
+pub mod persist;
 pub mod plot;
 pub mod rng;
 #[cfg(feature = "rerun")]
 pub mod rrd;
 pub mod runner;
 pub mod shape;
+pub mod shard;
 pub mod sink;
 mod source;
 pub mod study;
@@ -124,10 +126,15 @@ pub use case::{
 };
 pub use ensemble::EnsembleKind;
 pub use error::StudyError;
-pub use execute::{NoProgress, Progress, RunOptions, RunReport, run_study};
+pub use execute::{
+    CaseSink, NoProgress, NoSink, Progress, RunOptions, RunReport, SelectedRun, run_selected,
+    run_study, with_references,
+};
 pub use fake::{FakeFault, FakeRunner};
 pub use output::{check_results_dir, write_results};
+pub use persist::{Mode, Store, assemble};
 pub use runner::ApexRunner;
+pub use shard::Shard;
 pub use sink::{IterationSink, NullSink, SinkFactory};
 pub use study::{Ensemble, PlannedCase, Role, Study};
 pub use summary::Summary;

@@ -28,12 +28,13 @@ use crate::execute::RunReport;
 use crate::study::Study;
 use crate::summary::{Summary, trajectory_path};
 
-/// Writes `bytes` to `path` through a temporary file in the same directory
-/// and a rename, so that `path` holds either its old or its new contents.
+/// Writes `bytes` to `path` through a temporary file in the same directory,
+/// flushed to the device (`fsync`) and renamed, so that `path` holds
+/// either its old or its new contents, complete.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
     let tmp = sibling(path, "tmp");
     // errors name `path`, not the temporary file the user never asked for
-    let result = fs::write(&tmp, bytes)
+    let result = write_synced(&tmp, bytes)
         .map_err(|e| StudyError::io("writing", path, e))
         .and_then(|()| {
             fs::rename(&tmp, path).map_err(|e| StudyError::io("renaming into", path, e))
@@ -42,6 +43,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// Writes and flushes a file to the device (`fsync`), so that a rename
+/// after it never exposes a file whose contents are not on disk yet.
+fn write_synced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write as _;
+    let mut f = fs::File::create(path)?;
+    f.write_all(bytes)?;
+    f.sync_all()
+}
+
+/// Flushes a directory's entries (a rename into it) to the device; errors
+/// are ignored (some filesystems cannot sync a directory).
+pub(crate) fn sync_dir(dir: &Path) {
+    if let Ok(d) = fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
 }
 
 static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -94,7 +112,7 @@ pub fn check_results_dir(out: &Path) -> Result<(), StudyError> {
 /// `out` made absolute, and its last component; an error unless `out` is a
 /// directory or can be created as one (its nearest existing ancestor is a
 /// directory).
-fn results_dir(out: &Path) -> Result<(PathBuf, String), StudyError> {
+pub(crate) fn results_dir(out: &Path) -> Result<(PathBuf, String), StudyError> {
     let out = if out.is_absolute() {
         out.to_path_buf()
     } else {
@@ -165,25 +183,48 @@ fn write_tree(study: &Study, report: &RunReport, dir: &Path) -> Result<Summary, 
     for (planned, outcome) in study.cases.iter().zip(&report.outcomes) {
         let case_dir = cases_dir.join(&planned.case.name);
         fs::create_dir(&case_dir).map_err(|e| StudyError::io("creating", &case_dir, e))?;
-        if let Some(traj) = &outcome.trajectory {
-            let c = &planned.case;
-            let comments = vec![
-                format!("case = {}", c.name),
-                format!("model = {}", c.model),
-                format!("battery = {}", c.battery_name()),
-                format!("ds_m = {}", c.ds_m),
-                format!("scheme = {}", c.scheme),
-                format!("status = {}", outcome.status.name()),
-                format!("written_by = apex-study {}", env!("CARGO_PKG_VERSION")),
-            ];
-            let mut bytes = Vec::new();
-            traj.write_csv(&mut bytes, &comments)
-                .map_err(|e| StudyError::io("formatting", dir.join(trajectory_path(&c.name)), e))?;
-            write_atomic(&dir.join(trajectory_path(&c.name)), &bytes)?;
+        if let Some(bytes) = trajectory_bytes(&planned.case, outcome, dir)? {
+            write_atomic(&dir.join(trajectory_path(&planned.case.name)), &bytes)?;
         }
     }
+    write_figures_and_summary(study, report, dir)
+}
+
+/// `cases/<case>/trajectory.csv` of an outcome with a trajectory, as
+/// bytes (`dir` names the file in errors).
+pub(crate) fn trajectory_bytes(
+    c: &crate::case::Case,
+    outcome: &crate::case::CaseOutcome,
+    dir: &Path,
+) -> Result<Option<Vec<u8>>, StudyError> {
+    let Some(traj) = &outcome.trajectory else {
+        return Ok(None);
+    };
+    let comments = vec![
+        format!("case = {}", c.name),
+        format!("model = {}", c.model),
+        format!("battery = {}", c.battery_name()),
+        format!("ds_m = {}", c.ds_m),
+        format!("scheme = {}", c.scheme),
+        format!("status = {}", outcome.status.name()),
+        format!("written_by = apex-study {}", env!("CARGO_PKG_VERSION")),
+    ];
+    let mut bytes = Vec::new();
+    traj.write_csv(&mut bytes, &comments)
+        .map_err(|e| StudyError::io("formatting", dir.join(trajectory_path(&c.name)), e))?;
+    Ok(Some(bytes))
+}
+
+/// The figures, `manifest.toml`, `summary.md` and `summary.json` of a run
+/// under `dir` (whose `cases/<case>/` directories exist); `summary.json`
+/// last, so that its presence means the rest was written.
+pub(crate) fn write_figures_and_summary(
+    study: &Study,
+    report: &RunReport,
+    dir: &Path,
+) -> Result<Summary, StudyError> {
     let plots_dir = dir.join("plots");
-    fs::create_dir(&plots_dir).map_err(|e| StudyError::io("creating", &plots_dir, e))?;
+    fs::create_dir_all(&plots_dir).map_err(|e| StudyError::io("creating", &plots_dir, e))?;
     let (plots, notes) = crate::plot::render_all(study, report, dir);
     let summary = Summary::new(study, report, plots, notes);
     write_atomic(&dir.join("manifest.toml"), study.manifest_text().as_bytes())?;
@@ -220,12 +261,12 @@ fn recover_stale(parent: &Path, dir_name: &str, out: &Path) {
 }
 
 #[cfg(target_os = "linux")]
-fn process_alive(pid: u32) -> bool {
+pub(crate) fn process_alive(pid: u32) -> bool {
     Path::new("/proc").join(pid.to_string()).exists()
 }
 
 #[cfg(not(target_os = "linux"))]
-fn process_alive(_pid: u32) -> bool {
+pub(crate) fn process_alive(_pid: u32) -> bool {
     // Without a portable liveness check, never touch another process' files.
     true
 }

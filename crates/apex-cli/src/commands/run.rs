@@ -1,9 +1,15 @@
 //! `apex run MANIFEST`: run an experiment (apex-study) and write its
-//! results.
+//! results, each case as soon as it ends (`apex_study::persist`).
+//!
+//! `--resume` keeps the cases of an earlier, interrupted run of the same
+//! manifest; `--shard I/N` runs one of N shards of the cases (`apex merge`
+//! then builds the summary). SIGINT or SIGTERM stops the run: finished
+//! cases are kept, running ones abandoned.
 //!
 //! Exit codes: 0 every case converged; 1 some case did not (all cases are
-//! still recorded); 2 bad input (manifest, option, track) or results that
-//! could not be written.
+//! still recorded); 2 bad input (manifest, option, track, result
+//! directory) or results that could not be written; 130 / 143 stopped by
+//! SIGINT / SIGTERM.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -12,8 +18,8 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use apex_study::{
-    ApexRunner, Case, CaseOutcome, CaseRunner, FakeRunner, Progress, RunOptions, SinkFactory,
-    Study, Summary, check_results_dir, run_study, write_results,
+    ApexRunner, Case, CaseOutcome, CaseRunner, FakeRunner, Mode, Progress, RunOptions, Shard,
+    SinkFactory, Study, Summary, assemble, check_results_dir, persist, run_selected,
 };
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -36,10 +42,23 @@ pub struct RunArgs {
     /// Print nothing but errors (no progress bar, no summary).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Keep the cases that already have a result in the result directory
+    /// (an interrupted run of the same manifest) and solve the others.
+    #[arg(long)]
+    pub resume: bool,
+    /// Run only shard I of N (0-based, e.g. 0/4 ... 3/4): every case is in
+    /// exactly one shard; `apex merge DIR` builds the summary once all
+    /// shards are done.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+    pub shard: Option<Shard>,
     /// Run the analytic stand-in of apex-study instead of the solver
     /// (development: exercises the workbench without solving).
     #[arg(long, hide = true)]
     pub fake: bool,
+}
+
+fn parse_shard(s: &str) -> Result<Shard, String> {
+    s.parse()
 }
 
 /// Runs `apex run`.
@@ -53,24 +72,126 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("results").join(&study.name));
     check_results_dir(&out)?;
+    let mode = if args.resume {
+        Mode::Resume
+    } else {
+        Mode::Fresh
+    };
+    let opened = persist::open(&study, &args.manifest, &out, mode, args.shard)?;
+    let store = opened.store.clone();
+    super::interrupt::install(store.clone(), opened.owned, resume_command(&args, &out))?;
+    if !args.quiet {
+        print_plan(&args, &opened, &out);
+    }
 
     let bar = Bar::new(args.quiet);
     let options = RunOptions {
         threads: args.threads.map(usize::from),
     };
-    let report = run_study(&study, runner.as_ref(), &options, &bar)?;
+    let run = run_selected(
+        &study,
+        runner.as_ref(),
+        &options,
+        &bar,
+        &opened.solve,
+        store.as_ref(),
+    )?;
     bar.finish();
     recorder.finish()?;
-    let summary = write_results(&study, &report, &out)
+    let (_, mismatches) = store
+        .finish()
+        .with_context(|| format!("writing the results of {}", args.manifest.display()))?;
+    for m in &mismatches {
+        eprintln!("warning: {m}");
+    }
+    store.record_run(run.threads, run.wall_time_s, &runner.name(), args.resume)?;
+    if let Some(shard) = args.shard {
+        let failed = store.failed();
+        if !args.quiet {
+            println!(
+                "shard {shard}: {} of {} cases written, {} kept ({failed} did not converge); \
+                 when every shard is done: apex merge {}",
+                opened.to_write,
+                opened.owned,
+                opened.kept,
+                shell_word(&out.display().to_string())
+            );
+        }
+        return Ok(if failed == 0 {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
+        });
+    }
+    let summary = assemble(&study, &out)
         .with_context(|| format!("writing the results of {}", args.manifest.display()))?;
     if !args.quiet {
         print_summary(&summary, &out);
     }
-    Ok(if report.all_converged() {
+    Ok(exit_code(&summary))
+}
+
+/// 0 if every case converged, else 1.
+pub(crate) fn exit_code(summary: &Summary) -> ExitCode {
+    if summary.counts.acceptable + summary.counts.failed == 0 {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
-    })
+    }
+}
+
+fn print_plan(args: &RunArgs, opened: &persist::Opened, out: &std::path::Path) {
+    let what = match args.shard {
+        Some(s) => format!("shard {s}: {} of the cases", opened.owned),
+        None => format!("{} cases", opened.owned),
+    };
+    let mut line = format!("apex run: {what}");
+    if opened.kept > 0 {
+        line.push_str(&format!(", {} kept from before", opened.kept));
+    }
+    line.push_str(&format!(", {} to solve", opened.to_write));
+    if opened.references > 0 {
+        line.push_str(&format!(
+            " (and {} solved again as warm starts)",
+            opened.references
+        ));
+    }
+    line.push_str(&format!("; results: {}", out.display()));
+    eprintln!("{line}");
+}
+
+/// The command that resumes this run.
+fn resume_command(args: &RunArgs, out: &std::path::Path) -> String {
+    let mut words = vec![
+        "apex".to_string(),
+        "run".to_string(),
+        shell_word(&args.manifest.display().to_string()),
+        "--out".to_string(),
+        shell_word(&out.display().to_string()),
+        "--resume".to_string(),
+    ];
+    if let Some(s) = args.shard {
+        words.push(format!("--shard {s}"));
+    }
+    if let Some(t) = args.threads {
+        words.push(format!("--threads {t}"));
+    }
+    if args.fake {
+        words.push("--fake".to_string());
+    }
+    words.join(" ")
+}
+
+/// `s` as one shell word (single-quoted unless it is plain).
+pub(crate) fn shell_word(s: &str) -> String {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
 }
 
 /// The solving layer: apex's own ([`apex_study::ApexRunner`]), or the
@@ -187,7 +308,7 @@ impl Progress for Bar {
     }
 }
 
-fn print_summary(summary: &Summary, out: &std::path::Path) {
+pub(crate) fn print_summary(summary: &Summary, out: &std::path::Path) {
     let width = summary
         .cases
         .iter()
