@@ -55,6 +55,9 @@ pub struct RunArgs {
     /// (development: exercises the workbench without solving).
     #[arg(long, hide = true)]
     pub fake: bool,
+    /// With `--fake`: how long each case takes [ms] (tests of interrupts).
+    #[arg(long, hide = true, value_name = "MS", default_value_t = 0)]
+    pub fake_delay_ms: u64,
 }
 
 fn parse_shard(s: &str) -> Result<Shard, String> {
@@ -178,6 +181,9 @@ fn resume_command(args: &RunArgs, out: &std::path::Path) -> String {
     }
     if args.fake {
         words.push("--fake".to_string());
+        if args.fake_delay_ms > 0 {
+            words.push(format!("--fake-delay-ms {}", args.fake_delay_ms));
+        }
     }
     words.join(" ")
 }
@@ -201,7 +207,8 @@ fn runner(
     sinks: Option<Arc<dyn SinkFactory>>,
 ) -> anyhow::Result<Box<dyn CaseRunner>> {
     if args.fake {
-        let mut fake = FakeRunner::new();
+        let mut fake =
+            FakeRunner::new().with_delay(std::time::Duration::from_millis(args.fake_delay_ms));
         if let Some(s) = sinks {
             fake = fake.with_sinks(s);
         }
