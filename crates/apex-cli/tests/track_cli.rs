@@ -169,3 +169,40 @@ fn an_export_into_a_missing_directory_names_the_file_asked_for() {
     );
     assert_eq!(e.matches("os error").count(), 1, "the OS error once: {e}");
 }
+
+/// A binary file's error quotes it without raw control characters (NUL,
+/// escape sequences), in the track readers and in manifests.
+#[test]
+fn binary_input_is_quoted_safely() {
+    let bin = scratch("binary.dat");
+    std::fs::write(
+        &bin,
+        b"\x00\x01\x1b[31mPK\x03\x04\x00\x00\x07bell\x7f\n1,2\n",
+    )
+    .unwrap();
+    let manifest = scratch("binary.toml");
+    std::fs::write(&manifest, b"[experiment]\nname = \"\x1b[2J\x00\"\n").unwrap();
+    for args in [
+        vec![
+            "track".to_string(),
+            "info".to_string(),
+            bin.display().to_string(),
+        ],
+        vec!["run".to_string(), manifest.display().to_string()],
+    ] {
+        let out = apex().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.starts_with("error: "), "{err}");
+        assert!(
+            !err.chars().any(|c| c.is_control() && c != '\n'),
+            "{args:?}: raw control characters in {err:?}"
+        );
+    }
+    let out = apex()
+        .args(["track", "info", &bin.display().to_string()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("\\u{0}") || err.contains("\\u{1b}"), "{err}");
+}

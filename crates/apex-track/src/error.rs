@@ -284,11 +284,19 @@ pub enum TrackError {
 pub(crate) fn excerpt(text: &str) -> String {
     const MAX: usize = 80;
     let t = text.trim_end();
-    if t.chars().count() <= MAX {
-        t.to_string()
-    } else {
-        let mut s: String = t.chars().take(MAX).collect();
-        s.push_str("...");
-        s
+    // Control characters (a binary file's NULs, escape sequences) are
+    // escaped, so that an error never writes them to the terminal.
+    let mut s = String::new();
+    for (n, c) in t.chars().enumerate() {
+        if n == MAX {
+            s.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            s.extend(c.escape_default());
+        } else {
+            s.push(c);
+        }
     }
+    s
 }
