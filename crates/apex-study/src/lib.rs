@@ -6,7 +6,9 @@
 //! by a [`CaseRunner`] before anything is solved, run in parallel
 //! ([`run_study`]) and written, all or nothing, to a result directory
 //! ([`write_results`]): `summary.json`, `summary.md`, one `trajectory.csv`
-//! per case, and figures as PNG and SVG.
+//! per case, and figures as PNG and SVG. `apex run` instead writes each
+//! case as it ends ([`persist`]: interrupted runs resume, [`shard`]s of
+//! one study run anywhere and [`assemble`] builds their summary).
 //!
 //! The workbench knows nothing of the physics: a [`CaseRunner`] turns a
 //! case into a [`CaseOutcome`]. The real runner (apex-ocp + apex-nlp) plugs

@@ -1435,7 +1435,7 @@ mod tests {
     fn numbers_survive_json_exactly() {
         let values = [
             0.1 + 0.2,
-            93.909_123_456_789_01,
+            93.909_123_456_789,
             f64::MIN_POSITIVE,
             -0.0,
             1e300,

@@ -134,6 +134,18 @@ impl ProfileGeometry {
 
 /// `(kappa at start, kappa at end, length)` of interval `i` (the last one
 /// wraps to the first node at `s = L`).
+/// `int |kappa| ds` over the lap, bounded from above by the larger
+/// end-curvature of each interval \[rad\]: what the heading integration
+/// costs (its pieces turn at most a fixed angle each).
+pub(crate) fn absolute_turning(nodes: &[ProfileNode], length: f64) -> f64 {
+    (0..nodes.len())
+        .map(|i| {
+            let (k0, k1, len) = interval(nodes, length, i);
+            k0.abs().max(k1.abs()) * len
+        })
+        .sum()
+}
+
 fn interval(nodes: &[ProfileNode], length: f64, i: usize) -> (f64, f64, f64) {
     let n = nodes.len();
     let a = &nodes[i];

@@ -130,6 +130,10 @@ pub struct TrackSummary {
     pub closure_gap: f64,
 }
 
+/// Most absolute heading change `int |kappa| ds` a track may have \[rad\]
+/// (some 16 000 turns: real circuits have a few).
+pub(crate) const MAX_ABSOLUTE_TURNING: f64 = 1e5;
+
 impl Track {
     /// A track from a validated curvature profile. Fails (naming `file`) if
     /// the total heading change is not a whole turn or the closure gap is
@@ -143,6 +147,19 @@ impl Track {
         start: Pose,
     ) -> Result<Self, TrackError> {
         let source_points = nodes.len();
+        // A closed track turns through a few whole turns of absolute
+        // heading at most; a typo'd kappa column (or length) can ask for
+        // so many that integrating it would never end.
+        let turning = crate::profile::absolute_turning(&nodes, length);
+        if turning.is_nan() || turning > MAX_ABSOLUTE_TURNING {
+            return Err(TrackError::Numerical {
+                file: file.to_string(),
+                message: format!(
+                    "the curvature turns the heading through {turning:e} rad in all (|kappa| over the \
+                     lap), more than {MAX_ABSOLUTE_TURNING:e}: check the curvature column and the lap length"
+                ),
+            });
+        }
         let g = ProfileGeometry::new(nodes, length, start);
         let total = g.total_heading_change();
         let k = (total / (2.0 * PI)).round();

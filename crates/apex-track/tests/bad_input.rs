@@ -364,3 +364,34 @@ fn io_error_names_the_path() {
         "{err}"
     );
 }
+
+/// Fuzzing regressions (docs/fuzzing.md, target `profile_csv`): a
+/// curvature or a lap length so large that integrating the heading would
+/// take forever is an error at once, naming the file.
+#[test]
+fn absurd_curvature_is_rejected_quickly() {
+    let start = std::time::Instant::now();
+    for (name, text) in [
+        (
+            "huge-kappa.kappa.csv",
+            "# length_m = 100\ns_m,kappa_radpm,w_left_m,w_right_m\n0,0,6,6\n50,1e300,6,6\n",
+        ),
+        (
+            "huge-length.kappa.csv",
+            "# length_m = 1e300\ns_m,kappa_radpm,w_left_m,w_right_m\n0,0.01,6,6\n",
+        ),
+        // The shape of the fuzzer's input: a stray 3049 1/m row in a
+        // 1.7 km profile, then a row lost (5 km of 720 1/m).
+        (
+            "stray-row.kappa.csv",
+            "# length_m = 5247.2\ns_m,kappa_radpm,w_left_m,w_right_m\n0,0.0002,7.3,7.6\n5.2,720.0003,7.3,6\n",
+        ),
+    ] {
+        expect(
+            name,
+            text,
+            &[name, "turns the heading through", "rad in all"],
+        );
+    }
+    assert!(start.elapsed().as_secs() < 5, "{:?}", start.elapsed());
+}
