@@ -6,7 +6,9 @@
 //! by a [`CaseRunner`] before anything is solved, run in parallel
 //! ([`run_study`]) and written, all or nothing, to a result directory
 //! ([`write_results`]): `summary.json`, `summary.md`, one `trajectory.csv`
-//! per case, and figures as PNG and SVG.
+//! per case, and figures as PNG and SVG. `apex run` instead writes each
+//! case as it ends ([`persist`]: interrupted runs resume, [`shard`]s of
+//! one study run anywhere and [`assemble`] builds their summary).
 //!
 //! The workbench knows nothing of the physics: a [`CaseRunner`] turns a
 //! case into a [`CaseOutcome`]. The real runner (apex-ocp + apex-nlp) plugs
@@ -108,12 +110,14 @@ pub mod fake;
 mod manifest;
 pub mod output;
 pub use apex_lap::overrides;
+pub mod persist;
 pub mod plot;
 pub mod rng;
 #[cfg(feature = "rerun")]
 pub mod rrd;
 pub mod runner;
 pub mod shape;
+pub mod shard;
 pub mod sink;
 mod source;
 pub mod study;
@@ -124,10 +128,15 @@ pub use case::{
 };
 pub use ensemble::EnsembleKind;
 pub use error::StudyError;
-pub use execute::{NoProgress, Progress, RunOptions, RunReport, run_study};
+pub use execute::{
+    CaseSink, NoProgress, NoSink, Progress, RunOptions, RunReport, SelectedRun, run_selected,
+    run_study, with_references,
+};
 pub use fake::{FakeFault, FakeRunner};
 pub use output::{check_results_dir, write_results};
+pub use persist::{Mode, Store, assemble};
 pub use runner::ApexRunner;
+pub use shard::Shard;
 pub use sink::{IterationSink, NullSink, SinkFactory};
 pub use study::{Ensemble, PlannedCase, Role, Study};
 pub use summary::Summary;
