@@ -93,8 +93,10 @@ pub mod smooth;
 pub mod vehicle;
 
 pub use components::{
-    Battery, BatteryModel, BatterySpec, Motor, MotorModel, MotorOutput, MotorSpec, Tyre, TyreModel,
-    TyreSpec,
+    Battery, BatteryModel, BatterySpec, Brakes, BrakesModel, BrakesSpec, DcDc, DcDcModel, DcDcSpec,
+    Generator, GeneratorModel, GeneratorSpec, Inverter, InverterModel, InverterSpec, Motor,
+    MotorModel, MotorOutput, MotorSpec, Transmission, TransmissionModel, TransmissionSpec, Tyre,
+    TyreModel, TyreSpec,
 };
 pub use error::ModelError;
 pub use params::{Car, Numerics};

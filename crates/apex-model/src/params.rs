@@ -8,14 +8,14 @@
 //! [tyres.front]   # type = "Linear" | "MagicFormula"
 //! [tyres.rear]
 //! [engine]        # max_power_w
-//! [generator]     # efficiency
+//! [generator]     # type = "ConstantEfficiency": efficiency
 //! [rectifier]     # efficiency
 //! [battery]       # type = "Shepherd" | "Disabled"
-//! [dcdc]          # efficiency
-//! [inverter]      # efficiency
+//! [dcdc]          # type = "ConstantEfficiency": efficiency
+//! [inverter]      # type = "ConstantEfficiency": efficiency
 //! [motor]         # type = "DqPms" | "ConstantEfficiency"
-//! [transmission]  # efficiency, speed_ratio_radpm
-//! [brakes]        # front_share
+//! [transmission]  # type = "FixedRatio": efficiency, speed_ratio_radpm
+//! [brakes]        # type = "FixedSplit": front_share
 //! [numerics]      # smoothing_w, regularisation, point_mass_regularisation
 //! ```
 //!
@@ -26,8 +26,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::components::{
-    BatteryModel, BatterySpec, Brakes, Chassis, DcDc, DqPms, Engine, Generator, Inverter,
-    MotorSpec, Rectifier, ShepherdBattery, Transmission, Tyres,
+    BatteryModel, BatterySpec, BrakesSpec, Chassis, ConstantEfficiencyDcDc,
+    ConstantEfficiencyGenerator, ConstantEfficiencyInverter, DcDcModel, DcDcSpec, DqPms, Engine,
+    FixedRatioTransmission, FixedSplitBrakes, GeneratorSpec, InverterSpec, MotorSpec, Rectifier,
+    ShepherdBattery, TransmissionSpec, Tyres,
 };
 use crate::error::{ModelError, check};
 
@@ -81,21 +83,21 @@ pub struct Car {
     /// Engine.
     pub engine: Engine,
     /// Generator.
-    pub generator: Generator,
+    pub generator: Box<dyn GeneratorSpec>,
     /// Rectifier.
     pub rectifier: Rectifier,
     /// Battery (`type = "Shepherd"` or `"Disabled"`).
     pub battery: Box<dyn BatterySpec>,
     /// DC/DC converter.
-    pub dcdc: DcDc,
+    pub dcdc: Box<dyn DcDcSpec>,
     /// Inverter.
-    pub inverter: Inverter,
+    pub inverter: Box<dyn InverterSpec>,
     /// Traction motor (`type = "DqPms"` or `"ConstantEfficiency"`).
     pub motor: Box<dyn MotorSpec>,
     /// Transmission.
-    pub transmission: Transmission,
+    pub transmission: Box<dyn TransmissionSpec>,
     /// Brakes.
-    pub brakes: Brakes,
+    pub brakes: Box<dyn BrakesSpec>,
     /// Smoothing and regularisation.
     pub numerics: Numerics,
 }
@@ -114,14 +116,14 @@ impl Default for Car {
             chassis: Chassis::default(),
             tyres: Tyres::default(),
             engine: Engine::default(),
-            generator: Generator::default(),
+            generator: Box::new(ConstantEfficiencyGenerator::default()),
             rectifier: Rectifier::default(),
             battery: Box::new(ShepherdBattery::default()),
-            dcdc: DcDc::default(),
-            inverter: Inverter::default(),
+            dcdc: Box::new(ConstantEfficiencyDcDc::default()),
+            inverter: Box::new(ConstantEfficiencyInverter::default()),
             motor: Box::new(DqPms::default()),
-            transmission: Transmission::default(),
-            brakes: Brakes::default(),
+            transmission: Box::new(FixedRatioTransmission::default()),
+            brakes: Box::new(FixedSplitBrakes::default()),
             numerics: Numerics::default(),
         }
     }
@@ -148,7 +150,7 @@ impl Car {
         // the whole charge window ([R16]): E_b(Q_lo)^2 > 4 R_b P_bl,max.
         if let Some(b) = self.battery.as_any().downcast_ref::<ShepherdBattery>() {
             let e_lo: f64 = b.open_circuit_voltage(b.charge_window_c().0);
-            let p_bl = b.max_power_w / self.dcdc.efficiency;
+            let p_bl = b.max_power_w / self.dcdc.build().nominal_efficiency();
             if e_lo * e_lo <= 4.0 * b.internal_resistance_ohm * p_bl {
                 return Err(ModelError::invalid(
                     "battery.max_power_w",
@@ -156,7 +158,8 @@ impl Car {
                     format!(
                         "too large: the battery current has no real value at the bottom of the \
                          charge window above {:.0} W on the DC-link side",
-                        e_lo * e_lo / (4.0 * b.internal_resistance_ohm) * self.dcdc.efficiency
+                        e_lo * e_lo / (4.0 * b.internal_resistance_ohm)
+                            * self.dcdc.build().nominal_efficiency()
                     ),
                 ));
             }

@@ -8,8 +8,8 @@
 //! ```
 
 use crate::components::{
-    Battery, BatteryModel, DcDc, Engine, Generator, Inverter, Motor, MotorModel, MotorOutput,
-    Rectifier, Transmission,
+    Battery, BatteryModel, DcDc, DcDcModel, Engine, Generator, GeneratorModel, Inverter,
+    InverterModel, Motor, MotorModel, MotorOutput, Rectifier, Transmission, TransmissionModel,
 };
 use crate::params::Car;
 use crate::scalar::Scalar;
@@ -53,12 +53,12 @@ impl Powertrain {
     pub fn from_car(car: &Car) -> Self {
         Self {
             engine: car.engine.clone(),
-            generator: car.generator.clone(),
+            generator: car.generator.build(),
             rectifier: car.rectifier.clone(),
-            dcdc: car.dcdc.clone(),
-            inverter: car.inverter.clone(),
+            dcdc: car.dcdc.build(),
+            inverter: car.inverter.build(),
             motor: car.motor.build(),
-            transmission: car.transmission.clone(),
+            transmission: car.transmission.build(),
             battery: car.battery.build(),
             eps: car.numerics.smoothing_w,
         }
@@ -90,18 +90,18 @@ impl Powertrain {
 
     /// Upper bound of the generator power `eta_g P_e,max` [W].
     pub fn max_generator_power_w(&self) -> f64 {
-        self.generator.max_output_w(&self.engine)
+        self.generator.max_output_w(self.engine.max_power_w)
     }
 
     /// The point mass's wheel power limit (spec section 8):
     /// `P_w,max = eta_g eta_r eta_i eta_m eta_t P_e,max` [W], engine only,
     /// constant efficiencies (`eta_m` from [`MotorModel::nominal_efficiency`]).
     pub fn point_mass_power_limit_w(&self) -> f64 {
-        self.generator.efficiency
+        self.generator.nominal_efficiency()
             * self.rectifier.efficiency
-            * self.inverter.efficiency
+            * self.inverter.nominal_efficiency()
             * self.motor.nominal_efficiency()
-            * self.transmission.efficiency
+            * self.transmission.nominal_efficiency()
             * self.engine.max_power_w
     }
 }

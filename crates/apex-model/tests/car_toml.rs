@@ -21,7 +21,8 @@ fn default_is_the_spec_car() {
     assert_eq!(c.chassis.cog_height_m, 0.45);
     assert_eq!(c.chassis.drag_factor_kgpm, 0.378);
     assert_eq!(c.engine.max_power_w, 125e3);
-    assert_eq!(c.transmission.speed_ratio_radpm, 9.0);
+    let t = apex_model::TransmissionModel::motor_speed(&c.transmission.build(), 1.0);
+    assert_eq!(t, 9.0);
     let b = c.battery.build();
     assert_eq!(b.capacity_c(), 36000.0);
     assert_eq!(b.charge_window_c(), (7200.0, 32400.0));

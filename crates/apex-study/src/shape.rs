@@ -9,7 +9,7 @@
 //! the car spends in them. The thresholds are fixed, documented constants:
 //! they classify the solution, they are not tuning knobs of the solve.
 
-use apex_model::{BatteryModel, Car};
+use apex_model::{BatteryModel, Car, GeneratorModel};
 use apex_ocp::Trajectory;
 use serde::{Deserialize, Serialize};
 
@@ -91,7 +91,7 @@ impl LapShape {
         let saturated = |k: usize| adh_f[k].max(adh_r[k]) >= ADHERENCE_SATURATED;
         let braking = |k: usize| ax[k] < BRAKING_MPS2;
         let accelerating = |k: usize| ax[k] > ACCELERATING_MPS2;
-        let full_power = car.generator.max_output_w(&car.engine) * FULL_POWER;
+        let full_power = car.generator.build().max_output_w(car.engine.max_power_w) * FULL_POWER;
 
         let battery = car.battery.build();
         let limits = (battery_on && battery.is_enabled()).then(|| {
@@ -139,7 +139,7 @@ mod tests {
     /// (one discharging at the limit, one between the limits).
     fn lap() -> Trajectory {
         let car = Car::default();
-        let full = car.generator.max_output_w(&car.engine);
+        let full = car.generator.build().max_output_w(car.engine.max_power_w);
         let cols: [(&str, [f64; 4]); 8] = [
             ("t_s", [0.0, 1.0, 2.0, 3.0]),
             ("ax_mps2", [-8.0, -1.0, 3.0, 2.0]),

@@ -20,7 +20,12 @@ pub use battery::{
     Battery, BatteryAt, BatteryModel, BatterySpec, DisabledBattery, DynBattery, ShepherdBattery,
 };
 pub use chassis::Chassis;
-pub use converters::{Brakes, DcDc, Engine, Generator, Inverter, Rectifier, Transmission};
+pub use converters::{
+    Brakes, BrakesModel, BrakesSpec, ConstantEfficiencyDcDc, ConstantEfficiencyGenerator,
+    ConstantEfficiencyInverter, DcDc, DcDcModel, DcDcSpec, Engine, FixedRatioTransmission,
+    FixedSplitBrakes, Generator, GeneratorModel, GeneratorSpec, Inverter, InverterModel,
+    InverterSpec, Rectifier, Transmission, TransmissionModel, TransmissionSpec,
+};
 pub use motor::{
     ConstantEfficiencyMotor, DqOperatingPoint, DqPms, DynMotor, MAX_MOTOR_LIMITS,
     MAX_MOTOR_SIGNALS, Motor, MotorAt, MotorModel, MotorOutput, MotorSpec,

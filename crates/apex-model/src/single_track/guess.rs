@@ -23,7 +23,7 @@
 
 use super::SingleTrack;
 use crate::bounds::*;
-use crate::components::{BatteryModel, TyreModel};
+use crate::components::{BatteryModel, BrakesModel, TyreModel};
 use crate::vehicle::{Kinematics, RoadPoint};
 
 impl SingleTrack {

@@ -28,7 +28,10 @@ pub mod physics;
 
 use crate::ad::LocalMap;
 use crate::bounds::*;
-use crate::components::{BatteryModel, MAX_MOTOR_LIMITS, MAX_MOTOR_SIGNALS, MotorModel, TyreModel};
+use crate::components::{
+    BatteryModel, GeneratorModel, MAX_MOTOR_LIMITS, MAX_MOTOR_SIGNALS, MotorModel,
+    TransmissionModel, TyreModel,
+};
 use crate::error::ModelError;
 use crate::kinematics::{heading_per_metre, lateral_rate, time_per_metre};
 use crate::params::Car;

@@ -3,7 +3,7 @@
 //! so that the derivative code can differentiate each block in few
 //! variables (see `single_track/derivatives.rs`).
 
-use crate::components::{Brakes, Tyre, TyreModel};
+use crate::components::{Brakes, BrakesModel, Tyre, TyreModel};
 use crate::params::Car;
 use crate::powertrain::{Powertrain, Traction};
 use crate::scalar::Scalar;
@@ -101,7 +101,7 @@ impl Physics {
             width: c.width_m,
             front: car.tyres.front.build(),
             rear: car.tyres.rear.build(),
-            brakes: car.brakes.clone(),
+            brakes: car.brakes.build(),
             pt: Powertrain::from_car(car),
             n_f0,
             n_r0,

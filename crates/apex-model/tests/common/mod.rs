@@ -58,7 +58,93 @@ pub fn variants() -> Vec<(String, Box<dyn VehicleModel>)> {
         "st-dq magic formula".into(),
         apex_model::registry::build("st-dq", &mf).unwrap(),
     ));
+    // components defined outside apex-model (in this test crate), read from
+    // a car TOML by their `type`
+    let outside = Car::from_toml_str(
+        "[inverter]\ntype = \"QuadraticLoss\"\n\n[brakes]\ntype = \"SpeedDependentSplit\"\n",
+    )
+    .unwrap();
+    out.push((
+        "st-dq outside components".into(),
+        apex_model::registry::build("st-dq", &outside).unwrap(),
+    ));
     out
+}
+
+/// An inverter from another crate: a constant efficiency and a loss that
+/// grows with the square of the power, `P_i = eta p - c p^2`.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct QuadraticLossInverter {
+    pub efficiency: f64,
+    pub quadratic_loss_per_w: f64,
+}
+
+impl Default for QuadraticLossInverter {
+    fn default() -> Self {
+        Self {
+            efficiency: 0.97,
+            quadratic_loss_per_w: 1e-7,
+        }
+    }
+}
+
+impl apex_model::InverterModel for QuadraticLossInverter {
+    fn output<S: apex_model::Scalar>(&self, p_dc: S, _eps: f64) -> S {
+        p_dc * self.efficiency - p_dc * p_dc * self.quadratic_loss_per_w
+    }
+    fn nominal_efficiency(&self) -> f64 {
+        self.efficiency
+    }
+}
+
+#[apex_model::typetag::serde(name = "QuadraticLoss")]
+impl apex_model::InverterSpec for QuadraticLossInverter {
+    fn build(&self) -> apex_model::Inverter {
+        apex_model::Inverter::new(self.clone())
+    }
+    fn validate(&self, _section: &str) -> Result<(), apex_model::ModelError> {
+        Ok(())
+    }
+    apex_model::spec_common!(InverterSpec);
+}
+
+/// Brakes from another crate: the front share of the braking force grows
+/// smoothly with speed, `r(u) = r_0 + r_1 u / (u + 30)`.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SpeedDependentSplit {
+    pub front_share_at_rest: f64,
+    pub front_share_gain: f64,
+}
+
+impl Default for SpeedDependentSplit {
+    fn default() -> Self {
+        Self {
+            front_share_at_rest: 0.55,
+            front_share_gain: 0.1,
+        }
+    }
+}
+
+impl apex_model::BrakesModel for SpeedDependentSplit {
+    fn split<S: apex_model::Scalar>(&self, p_w: S, u: S, eps: f64) -> (S, S) {
+        let share = u / (u + 30.0) * self.front_share_gain + self.front_share_at_rest;
+        let front = apex_model::smooth::smin(p_w, eps) * share;
+        let inv_u = u.recip();
+        (front * inv_u, (p_w - front) * inv_u)
+    }
+}
+
+#[apex_model::typetag::serde(name = "SpeedDependentSplit")]
+impl apex_model::BrakesSpec for SpeedDependentSplit {
+    fn build(&self) -> apex_model::Brakes {
+        apex_model::Brakes::new(self.clone())
+    }
+    fn validate(&self, _section: &str) -> Result<(), apex_model::ModelError> {
+        Ok(())
+    }
+    apex_model::spec_common!(BrakesSpec);
 }
 
 /// A random point inside the bounds, in the region where every variant's
