@@ -92,13 +92,16 @@ fn a_converged_solve_writes_its_summary_and_trajectory() {
         stages[0]["function_time_s"].is_null(),
         "qss is not an NLP solve"
     );
+    // The default scheme (Hermite-Simpson) writes its midpoints too.
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let rows = csv.lines().filter(|l| !l.starts_with('#')).count();
     assert_eq!(
         rows as u64,
-        1 + v["n_nodes"].as_u64().unwrap(),
-        "header + nodes"
+        1 + 2 * v["n_nodes"].as_u64().unwrap(),
+        "header + nodes and midpoints"
     );
+    let header = csv.lines().find(|l| !l.starts_with('#')).unwrap();
+    assert!(header.ends_with(",point_kind"), "{header}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

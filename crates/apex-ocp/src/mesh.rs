@@ -17,6 +17,7 @@ pub struct Mesh {
     road_nodes: Vec<RoadPoint>,
     road_mids: Vec<RoadPoint>,
     frames: Vec<Frame>,
+    frames_mid: Vec<Frame>,
 }
 
 /// Position and heading of the reference line at a node (for output only).
@@ -84,12 +85,14 @@ impl Mesh {
             }
         }
         let frames = vec![Frame::default(); s.len()];
+        let frames_mid = frames.clone();
         Ok(Self {
             length,
             s,
             road_nodes,
             road_mids,
             frames,
+            frames_mid,
         })
     }
 
@@ -115,16 +118,25 @@ impl Mesh {
         }))
     }
 
-    /// Attaches the reference line's position and heading at every node,
-    /// so that outputs can place the car on the map.
+    /// Attaches the reference line's position and heading at every node
+    /// and interval midpoint, so that outputs can place the car on the map.
     pub fn with_frames(mut self, frame: impl Fn(f64) -> Frame) -> Self {
         self.frames = self.s.iter().map(|&s| frame(s)).collect();
+        self.frames_mid = (0..self.s.len())
+            .map(|k| frame(self.s[k] + 0.5 * self.step(k)))
+            .collect();
         self
     }
 
     /// Reference-line frame at node `k` (zero unless [`Mesh::with_frames`] was used).
     pub fn frame(&self, k: usize) -> &Frame {
         &self.frames[k]
+    }
+
+    /// Reference-line frame at the midpoint of interval `k` (zero unless
+    /// [`Mesh::with_frames`] was used).
+    pub fn frame_mid(&self, k: usize) -> &Frame {
+        &self.frames_mid[k]
     }
 
     /// A uniform mesh of `round(length / ds)` equal intervals.

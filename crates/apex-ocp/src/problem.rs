@@ -7,7 +7,11 @@
 //! measures the mismatch in units of that state's typical size), a path
 //! constraint row by its [`PathConstraint::scale`](apex_model::PathConstraint::scale).
 //! The objective is `J = t(L) + int l ds` in seconds, unscaled: the solver's
-//! gradient-based scaling takes care of its size.
+//! gradient-based scaling takes care of its size. With
+//! [`Scheme::HermiteSimpsonPenalised`] it also holds the penalty on the
+//! midpoint controls' departure from the mean of their nodes'
+//! ([`LapProblem::penalty_value`]; about 0.002 s on Mugello at 5 m), which
+//! [`Trajectory::objective`](crate::Trajectory::objective) leaves out.
 //!
 //! # Evaluation
 //! Each NLP call evaluates the model at every point in parallel (rayon) into
@@ -217,6 +221,26 @@ impl RowNumbering {
     }
 }
 
+/// The number of the Hessian entry (`va`, `vb`), created if it is new.
+fn entry(
+    by_row: &mut [Vec<(usize, usize)>],
+    rows: &mut Vec<usize>,
+    cols: &mut Vec<usize>,
+    va: usize,
+    vb: usize,
+) -> usize {
+    let list = &mut by_row[va];
+    match list.iter().find(|&&(c, _)| c == vb) {
+        Some(&(_, idx)) => idx,
+        None => {
+            rows.push(va);
+            cols.push(vb);
+            list.push((vb, rows.len() - 1));
+            rows.len() - 1
+        }
+    }
+}
+
 /// Position of entry `e` of point `p` in a per-point derivative buffer of
 /// `nnz` entries per point.
 fn src_index(p: usize, e: usize, nnz: usize) -> u32 {
@@ -262,7 +286,49 @@ pub struct LapProblem {
     hess_rows: Vec<usize>,
     hess_cols: Vec<usize>,
     hess_gather: Gather,
+    /// The midpoint controls' departures ([`Scheme::HermiteSimpsonPenalised`]).
+    penalty: Vec<PenaltyTerm>,
+    /// Per penalty Hessian entry: (value index, coefficient of `obj_factor`).
+    hess_penalty: Vec<(usize, f64)>,
     cache: Mutex<Cache>,
+}
+
+/// One control's penalised departure `d = x_m - (x_a + x_b)/2` in the
+/// scaled variables `vars = [m, a, b]`: `w phi(k d)`, `k d` the departure in
+/// units of the control's half range.
+#[derive(Clone, Copy, Debug)]
+struct PenaltyTerm {
+    vars: [usize; 3],
+    w: f64,
+    k: f64,
+}
+
+/// The coefficients of the departure `x_m - (x_a + x_b)/2`.
+const DEPARTURE: [f64; 3] = [1.0, -0.5, -0.5];
+
+impl PenaltyTerm {
+    fn departure(&self, x: &[f64]) -> f64 {
+        self.vars
+            .iter()
+            .zip(DEPARTURE)
+            .map(|(&v, a)| a * x[v])
+            .sum()
+    }
+
+    /// The penalty `w (k d)^2` \[s\].
+    fn value(&self, x: &[f64]) -> f64 {
+        self.w * (self.k * self.departure(x)).powi(2)
+    }
+
+    /// Its derivative in `d`.
+    fn slope(&self, x: &[f64]) -> f64 {
+        2.0 * self.w * self.k * self.k * self.departure(x)
+    }
+
+    /// Its second derivative in `d` (a constant).
+    fn curvature(&self) -> f64 {
+        2.0 * self.w * self.k * self.k
+    }
 }
 
 impl std::fmt::Debug for LapProblem {
@@ -456,6 +522,25 @@ impl LapProblem {
                 }
             }
         }
+        // The departure of every midpoint control, in units of the
+        // control's half range (its scale where it is unbounded).
+        let mut penalty = Vec::with_capacity(tables.departures.len() * d.nu);
+        for dep in &tables.departures {
+            for (ui, v) in controls.iter().enumerate() {
+                let half_range = 0.5 * (v.upper - v.lower);
+                let r = if half_range.is_finite() && half_range > 0.0 {
+                    half_range
+                } else {
+                    v.scale
+                };
+                let vars = [dep.mid + ui, dep.nodes[0] + ui, dep.nodes[1] + ui];
+                penalty.push(PenaltyTerm {
+                    vars,
+                    w: dep.weight,
+                    k: var_scale[vars[0]] / r,
+                });
+            }
+        }
         let mut point_defects = vec![Vec::new(); tables.points.len()];
         for (g, def) in tables.defects.iter().enumerate() {
             for &(p, beta) in &def.points {
@@ -496,6 +581,8 @@ impl LapProblem {
             hess_rows: Vec::new(),
             hess_cols: Vec::new(),
             hess_gather: Gather::default(),
+            penalty,
+            hess_penalty: Vec::new(),
             cache: Mutex::new(Cache::default()),
         };
         problem.build_structure();
@@ -543,7 +630,12 @@ impl LapProblem {
         );
         (self.jac_gather, self.jac_rows, self.jac_cols) = jac;
         self.grad_gather = grad_gather;
-        (self.hess_gather, self.hess_rows, self.hess_cols) = hess;
+        (
+            self.hess_gather,
+            self.hess_rows,
+            self.hess_cols,
+            self.hess_penalty,
+        ) = hess;
     }
 
     /// Upper bound of the terms of one point component (at most two).
@@ -646,8 +738,9 @@ impl LapProblem {
 
     /// The Hessian's gather table, rows and columns: entries of the lower
     /// triangle, keyed by row, each row a short list (a few dozen columns
-    /// at most).
-    fn hessian_structure(&self) -> (Gather, Vec<usize>, Vec<usize>) {
+    /// at most); then the penalty's constant entries.
+    #[allow(clippy::type_complexity)]
+    fn hessian_structure(&self) -> (Gather, Vec<usize>, Vec<usize>, Vec<(usize, f64)>) {
         let n = self.tables.n_vars;
         let np = self.n_points();
         let nnz_h = self.pattern.hessian.len();
@@ -664,18 +757,22 @@ impl LapProblem {
                 for &(va, ca) in self.zterms(p, ra) {
                     for &(vb, cb) in self.zterms(p, rb) {
                         if va >= vb {
-                            let list = &mut by_row[va];
-                            let idx = match list.iter().find(|&&(c, _)| c == vb) {
-                                Some(&(_, idx)) => idx,
-                                None => {
-                                    rows.push(va);
-                                    cols.push(vb);
-                                    list.push((vb, rows.len() - 1));
-                                    rows.len() - 1
-                                }
-                            };
+                            let idx = entry(&mut by_row, &mut rows, &mut cols, va, vb);
                             hess_point.push((idx, src_index(p, e, nnz_h), ca * cb));
                         }
+                    }
+                }
+            }
+        }
+        // The penalty's constant Hessian `w'' a a^T` of each departure
+        // (`a` its coefficients), lower triangle.
+        let mut hess_penalty = Vec::with_capacity(6 * self.penalty.len());
+        for term in &self.penalty {
+            for (&va, &a) in term.vars.iter().zip(&DEPARTURE) {
+                for (&vb, &b) in term.vars.iter().zip(&DEPARTURE) {
+                    if va >= vb {
+                        let idx = entry(&mut by_row, &mut rows, &mut cols, va, vb);
+                        hess_penalty.push((idx, term.curvature() * a * b));
                     }
                 }
             }
@@ -683,7 +780,7 @@ impl LapProblem {
         let gather = Gather::build(rows.len(), &[], &hess_point);
         rows.shrink_to_fit();
         cols.shrink_to_fit();
-        (gather, rows, cols)
+        (gather, rows, cols, hess_penalty)
     }
 
     /// The model being collocated.
@@ -736,6 +833,12 @@ impl LapProblem {
     /// The evaluation point that represents node `k`.
     pub fn node_point(&self, k: usize) -> usize {
         self.tables.node_point[k]
+    }
+
+    /// The evaluation point at the midpoint of interval `k`, for schemes
+    /// with midpoints ([`Scheme::has_midpoints`]).
+    pub fn mid_point(&self, k: usize) -> Option<usize> {
+        self.tables.mid_point.get(k).copied()
     }
 
     /// Quadrature of interval `k`: (point, weight \[m\]).
@@ -905,6 +1008,12 @@ impl LapProblem {
         }
     }
 
+    /// The penalty on the midpoint controls' departure (0 unless the
+    /// scheme is [`Scheme::HermiteSimpsonPenalised`]) \[s\].
+    pub fn penalty_value(&self, x: &[f64]) -> f64 {
+        self.penalty.iter().map(|t| t.value(x)).sum()
+    }
+
     fn objective_from(&self, y: &[f64]) -> f64 {
         let d = self.d;
         y.chunks(d.ny)
@@ -958,13 +1067,19 @@ impl Nlp for LapProblem {
     fn objective(&self, x: &[f64]) -> Result<f64, EvalError> {
         let mut cache = self.cache.lock().expect("cache lock");
         self.evaluate_values(x, &mut cache)?;
-        Ok(self.objective_from(&cache.y))
+        Ok(self.objective_from(&cache.y) + self.penalty_value(x))
     }
 
     fn gradient(&self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalError> {
         let mut cache = self.cache.lock().expect("cache lock");
         self.evaluate_jacobian(x, &mut cache)?;
         self.grad_gather.apply(&cache.jac, grad);
+        for term in &self.penalty {
+            let g = term.slope(x);
+            for (&v, a) in term.vars.iter().zip(DEPARTURE) {
+                grad[v] += a * g;
+            }
+        }
         Ok(())
     }
 
@@ -1052,6 +1167,9 @@ impl Nlp for LapProblem {
             return Err(self.not_finite(p, "second derivatives"));
         }
         self.hess_gather.apply(&cache.hess, values);
+        for &(idx, coef) in &self.hess_penalty {
+            values[idx] += obj_factor * coef;
+        }
         Ok(())
     }
 }

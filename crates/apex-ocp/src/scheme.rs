@@ -11,6 +11,11 @@
 //! objective: J = sum_p gamma_p q(z_p),  q = t' + l      (quadrature of dt/ds and the running cost)
 //! ```
 //!
+//! [`Scheme::HermiteSimpsonPenalised`] adds to the objective a quadratic
+//! penalty on every interval's midpoint controls' departure from the mean
+//! of its nodes' ([`MIDPOINT_PENALTY`]), a sum of per-interval terms in the
+//! variables alone.
+//!
 //! The time state `t` is not an NLP variable: it enters no model output, so
 //! `t(L)` is the quadrature of `dt/ds`, computed exactly as the scheme
 //! integrates every other state, and `t(0) = 0` holds by construction.
@@ -37,13 +42,32 @@ pub enum Scheme {
     Trapezoidal,
     /// Hermite-Simpson collocation in separated form: states and controls at
     /// the nodes and the interval midpoints, Simpson quadrature (fourth order
-    /// for smooth solutions).
-    #[default]
+    /// for smooth solutions). The midpoint controls are free: a control
+    /// that enters a state's rate linearly has a mode the scheme does not
+    /// see (nodes `+c`, midpoint `-c/2`), and on Mugello at 5 m the
+    /// steering rate's midpoint sits at the opposite bound from its nodes in
+    /// many intervals ([`Scheme::HermiteSimpsonPenalised`] damps this).
     HermiteSimpson,
     /// Hermite-Simpson collocation with the controls linear between the
     /// nodes: the midpoint control is the mean of its nodes' controls, so
     /// the only control variables are at the nodes.
     HermiteSimpsonLinear,
+    /// Hermite-Simpson collocation with free midpoint controls whose
+    /// departure from the mean of their nodes' controls is penalised in
+    /// the objective: `w h sum_c ((u_m - (u_k + u_{k+1})/2) / r_c)^2` per
+    /// interval, `r_c` the control's half range and `w` =
+    /// [`MIDPOINT_PENALTY`] \[s/m\]. A control that is smooth departs by
+    /// `O(h^2)`, so the penalty vanishes at the scheme's order, while the
+    /// mode free midpoints allow (nodes `+c`, midpoint `-c/2`, invisible to
+    /// the dynamics of a state whose rate is the control) costs in
+    /// proportion to its square. The default: on Mugello at 5 m (ST-DQ,
+    /// battery on) it cuts the intervals whose steering-angle change
+    /// disagrees with the nodes' steering rates by more than 5 % of its
+    /// range from 162 to 23 of 1049, the steering rate's zig-zag from 0.027
+    /// to 0.002, and its lap is 0.0034 % above the mesh-converged one
+    /// (free midpoints 0.0012 %, linear 0.022 %; docs/performance.md).
+    #[default]
+    HermiteSimpsonPenalised,
     /// Trapezoidal rule for the states with controls constant per
     /// interval: interval `k` evaluates the model at `(x_k, u_k)` and
     /// `(x_{k+1}, u_k)`. Every interval's control acts on that interval
@@ -54,10 +78,11 @@ pub enum Scheme {
 
 impl Scheme {
     /// The names accepted by [`FromStr`].
-    pub const NAMES: [&'static str; 4] = [
+    pub const NAMES: [&'static str; 5] = [
         "trapezoidal",
         "hermite-simpson",
         "hermite-simpson-linear",
+        "hermite-simpson-penalised",
         "constant-controls",
     ];
 
@@ -67,10 +92,43 @@ impl Scheme {
             Scheme::Trapezoidal => "trapezoidal",
             Scheme::HermiteSimpson => "hermite-simpson",
             Scheme::HermiteSimpsonLinear => "hermite-simpson-linear",
+            Scheme::HermiteSimpsonPenalised => "hermite-simpson-penalised",
             Scheme::ConstantControls => "constant-controls",
         }
     }
 }
+
+impl Scheme {
+    /// Whether the scheme has interior collocation points (the interval
+    /// midpoints of Hermite-Simpson), which `trajectory.csv` writes as rows
+    /// of their own (`spec/outputs.md`, `point_kind`).
+    pub fn has_midpoints(self) -> bool {
+        matches!(
+            self,
+            Scheme::HermiteSimpson | Scheme::HermiteSimpsonLinear | Scheme::HermiteSimpsonPenalised
+        )
+    }
+
+    /// Whether the midpoint controls are NLP variables of their own.
+    fn free_midpoint_controls(self) -> bool {
+        matches!(
+            self,
+            Scheme::HermiteSimpson | Scheme::HermiteSimpsonPenalised
+        )
+    }
+}
+
+/// Weight `w` \[s/m\] of [`Scheme::HermiteSimpsonPenalised`]'s penalty on
+/// the midpoint controls' departure from the mean of their nodes'.
+///
+/// Measured on Mugello at 5 m (ST-DQ, battery on; lap against the
+/// mesh-converged 142.2335 s; intervals over the 5 % steering criterion of
+/// [`Scheme::HermiteSimpsonPenalised`]): `1e-4` +0.0024 %, 31; `2e-4`
+/// +0.0029 %, 24; `3e-4` +0.0034 %, 23; `5e-4` +0.0042 %, 22; `1e-3`
+/// +0.0052 %, 18 (free midpoints: +0.0012 %, 162). Past a few `1e-4` the
+/// count falls slowly while the lap moves towards linear controls'; `3e-4`
+/// keeps a third of the 0.005 % accuracy target in hand.
+pub const MIDPOINT_PENALTY: f64 = 3e-4;
 
 impl fmt::Display for Scheme {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -85,6 +143,7 @@ impl FromStr for Scheme {
             "trapezoidal" | "trapezoid" => Ok(Scheme::Trapezoidal),
             "hermite-simpson" | "hs" => Ok(Scheme::HermiteSimpson),
             "hermite-simpson-linear" => Ok(Scheme::HermiteSimpsonLinear),
+            "hermite-simpson-penalised" => Ok(Scheme::HermiteSimpsonPenalised),
             "constant-controls" => Ok(Scheme::ConstantControls),
             other => Err(format!(
                 "unknown collocation scheme '{other}', expected one of: {}",
@@ -158,6 +217,24 @@ pub(crate) struct Tables {
     pub node_point: Vec<usize>,
     /// Per interval: the defect groups that belong to it, and the path points.
     pub interval_rows: Vec<(Vec<usize>, Vec<usize>)>,
+    /// Per interval: its midpoint (schemes with midpoints; empty otherwise).
+    pub mid_point: Vec<usize>,
+    /// Per interval of a scheme that penalises the midpoint controls'
+    /// departure: the midpoint control block, the control blocks of the
+    /// interval's two nodes, and the penalty's weight `w h` \[s\].
+    pub departures: Vec<Departure>,
+}
+
+/// A penalised departure of an interval's midpoint controls from the mean
+/// of its nodes' controls.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Departure {
+    /// Offset of the midpoint control block.
+    pub mid: usize,
+    /// Offsets of the control blocks of the interval's first and last node.
+    pub nodes: [usize; 2],
+    /// `w h` \[s\].
+    pub weight: f64,
 }
 
 impl Tables {
@@ -181,10 +258,7 @@ impl Tables {
         let mut us = Vec::with_capacity(n);
         let mut xm = Vec::new();
         let mut um = Vec::new();
-        let simpson = matches!(
-            scheme,
-            Scheme::HermiteSimpson | Scheme::HermiteSimpsonLinear
-        );
+        let simpson = scheme.has_midpoints();
         for k in 0..n {
             let rn = *mesh.road_node(k);
             xs.push(push(BlockKind::NodeStates, k, nx, rn, &mut blocks));
@@ -192,7 +266,7 @@ impl Tables {
             if simpson {
                 let rm = *mesh.road_mid(k);
                 xm.push(push(BlockKind::MidStates, k, nx, rm, &mut blocks));
-                if scheme == Scheme::HermiteSimpson {
+                if scheme.free_midpoint_controls() {
                     um.push(push(BlockKind::MidControls, k, nu, rm, &mut blocks));
                 }
             }
@@ -212,7 +286,7 @@ impl Tables {
                 path: true,
             });
             if simpson {
-                let controls = if scheme == Scheme::HermiteSimpson {
+                let controls = if scheme.free_midpoint_controls() {
                     vec![(um[k], 1.0)]
                 } else {
                     vec![(us[k], 0.5), (us[mesh.next(k)], 0.5)]
@@ -269,7 +343,9 @@ impl Tables {
                     quadrature.push(vec![(p0, 0.5 * h), (pr, 0.5 * h)]);
                     interval_rows.push(((first..defects.len()).collect(), vec![p0]));
                 }
-                Scheme::HermiteSimpson | Scheme::HermiteSimpsonLinear => {
+                Scheme::HermiteSimpson
+                | Scheme::HermiteSimpsonLinear
+                | Scheme::HermiteSimpsonPenalised => {
                     let pm = mid_point[k];
                     // x_m = (x_k + x_{k+1})/2 + h/8 (f_k - f_{k+1})
                     defects.push(Defect {
@@ -286,6 +362,17 @@ impl Tables {
                 }
             }
         }
+        let departures = if scheme == Scheme::HermiteSimpsonPenalised {
+            (0..n)
+                .map(|k| Departure {
+                    mid: um[k],
+                    nodes: [us[k], us[mesh.next(k)]],
+                    weight: MIDPOINT_PENALTY * mesh.step(k),
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         Tables {
             blocks,
             n_vars,
@@ -294,6 +381,8 @@ impl Tables {
             quadrature,
             node_point,
             interval_rows,
+            mid_point,
+            departures,
         }
     }
 
@@ -327,6 +416,7 @@ mod tests {
         for scheme in [
             Scheme::Trapezoidal,
             Scheme::HermiteSimpson,
+            Scheme::HermiteSimpsonPenalised,
             Scheme::ConstantControls,
         ] {
             let t = Tables::build(scheme, &mesh(), 3, 2);

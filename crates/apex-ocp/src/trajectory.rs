@@ -1,10 +1,23 @@
-//! The solution of a lap-time problem as node-by-node signals.
+//! The solution of a lap-time problem as node-by-node signals, with the
+//! interval midpoints of schemes that have them.
 //!
 //! The columns follow `spec/outputs.md`: track data, time, the car's
 //! position, every state and control of the model, then the model's derived
 //! signals. The time at the nodes is the scheme's own quadrature of `dt/ds`
 //! (the time state is not an NLP variable), so `t` at the end of the lap is
 //! exactly the lap time the objective minimised.
+//!
+//! Hermite-Simpson schemes evaluate the model at the interval midpoints
+//! too, with states and controls of their own there (the midpoint states
+//! satisfy the Hermite interpolation condition, the controls are free or,
+//! for linear controls, the mean of the nodes'). [`Trajectory::midpoints`]
+//! holds the same columns at those points, and [`Trajectory::write_csv`]
+//! writes them as rows of their own between the nodes, marked by a
+//! `point_kind` column (0 node, 1 midpoint), so that the file shows every
+//! control value the solution uses. The time at a midpoint is the Hermite
+//! interpolation of `t`, `(t_k + t_{k+1})/2 + h/8 (t'_k - t'_{k+1})`, as the
+//! scheme interpolates every other state. The node columns alone are what
+//! the plots and summaries read.
 
 use crate::problem::LapProblem;
 use std::io::{self, Write};
@@ -16,12 +29,18 @@ pub struct Trajectory {
     pub length: f64,
     /// Lap time `T = t(L)` \[s\].
     pub lap_time: f64,
-    /// Objective `J = T + int l ds` \[s\].
+    /// Objective `J = T + int l ds` \[s\] (the spec's, without a scheme's
+    /// penalty on the midpoint controls).
     pub objective: f64,
     /// Column names (`s_m`, `t_s`, ... as in `spec/outputs.md`).
     pub names: Vec<String>,
     /// Column values, one vector per column, one entry per node.
     pub columns: Vec<Vec<f64>>,
+    /// The same columns at the interval midpoints, one entry per interval
+    /// (the interval from node `k` to the next), for schemes with interior
+    /// collocation points ([`Scheme::has_midpoints`](crate::Scheme::has_midpoints));
+    /// empty otherwise.
+    pub midpoints: Vec<Vec<f64>>,
     /// Names of the model's controls (a subset of `names`).
     pub controls: Vec<String>,
     /// Every control at each of the scheme's control samples, in order
@@ -85,18 +104,20 @@ impl Trajectory {
         names.extend(model_names.iter().cloned());
         names.extend(derived_names.iter().map(|s| s.to_string()));
         let mut columns = vec![Vec::with_capacity(n); names.len()];
+        let mut midpoints = if problem.scheme().has_midpoints() {
+            vec![Vec::with_capacity(n); names.len()]
+        } else {
+            Vec::new()
+        };
 
-        let mut t = 0.0;
-        let mut objective = 0.0;
         let mut derived = vec![0.0; derived_names.len()];
-        for k in 0..n {
-            let p = problem.node_point(k);
+        let nidx = d_states.iter().position(|v| v.name == "n_m");
+        // The row of point `p` at time `t`, the reference line at `frame`.
+        let mut push_row = |p: usize, frame: &crate::Frame, t: f64, out: &mut Vec<Vec<f64>>| {
             let (s, road) = problem.point_location(p);
             problem.point_z(x, p, &mut z);
             z[time] = t;
             model.derived(&z, &road, &mut derived);
-            let frame = mesh.frame(k);
-            let nidx = d_states.iter().position(|v| v.name == "n_m");
             let lateral = nidx.map_or(0.0, |i| z[i]);
             let (sin, cos) = frame.heading.sin_cos();
             let mut row = vec![
@@ -110,12 +131,25 @@ impl Trajectory {
             ];
             row.extend((0..nz).filter(|&c| c != time).map(|c| z[c]));
             row.extend_from_slice(&derived);
-            for (col, v) in columns.iter_mut().zip(row) {
+            for (col, v) in out.iter_mut().zip(row) {
                 col.push(v);
             }
+        };
+        let mut t = 0.0;
+        let mut objective = 0.0;
+        for k in 0..n {
+            let p = problem.node_point(k);
+            push_row(p, mesh.frame(k), t, &mut columns);
+            let t0 = t;
             for &(q, w) in problem.interval_quadrature(k) {
                 t += w * t_prime[q];
                 objective += w * (t_prime[q] + cost[q]);
+            }
+            if let Some(pm) = problem.mid_point(k) {
+                let p1 = problem.node_point(mesh.next(k));
+                let h = mesh.step(k);
+                let tm = 0.5 * (t0 + t) + h / 8.0 * (t_prime[p] - t_prime[p1]);
+                push_row(pm, mesh.frame_mid(k), tm, &mut midpoints);
             }
         }
         Self {
@@ -124,6 +158,7 @@ impl Trajectory {
             objective,
             names,
             columns,
+            midpoints,
             controls: d_controls.iter().map(|v| v.name.to_string()).collect(),
             control_samples,
         }
@@ -175,18 +210,52 @@ impl Trajectory {
             .collect()
     }
 
+    /// Whether the trajectory holds the interval midpoints too
+    /// ([`Trajectory::midpoints`]).
+    pub fn has_midpoints(&self) -> bool {
+        !self.midpoints.is_empty()
+    }
+
+    /// The column called `name` at the interval midpoints (`None` without
+    /// midpoints).
+    pub fn midpoint_column(&self, name: &str) -> Option<&[f64]> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .and_then(|i| self.midpoints.get(i))
+            .map(Vec::as_slice)
+    }
+
     /// Writes the trajectory as CSV (`spec/outputs.md`): comment lines, a
-    /// header, one row per node.
+    /// header, one row per node; with midpoints
+    /// ([`Trajectory::has_midpoints`]) a last column `point_kind` and
+    /// node and midpoint rows in turn (0 for a node, 1 for the midpoint of
+    /// the interval from it to the next node), ending with the midpoint of
+    /// the interval that closes the lap.
     pub fn write_csv(&self, mut w: impl Write, comments: &[String]) -> io::Result<()> {
         writeln!(w, "# length_m = {}", self.length)?;
         writeln!(w, "# lap_time_s = {}", self.lap_time)?;
         for c in comments {
             writeln!(w, "# {c}")?;
         }
-        writeln!(w, "{}", self.names.join(","))?;
+        let mid = self.has_midpoints();
+        let kind = if mid { ",point_kind" } else { "" };
+        writeln!(w, "{}{kind}", self.names.join(","))?;
+        let mut line = String::new();
+        let mut write_row = |columns: &[Vec<f64>], k: usize, kind: &str| {
+            use std::fmt::Write as _;
+            line.clear();
+            for (i, c) in columns.iter().enumerate() {
+                let sep = if i == 0 { "" } else { "," };
+                let _ = write!(line, "{sep}{}", c[k]);
+            }
+            writeln!(w, "{line}{kind}")
+        };
         for k in 0..self.len() {
-            let row: Vec<String> = self.columns.iter().map(|c| format!("{}", c[k])).collect();
-            writeln!(w, "{}", row.join(","))?;
+            write_row(&self.columns, k, if mid { ",0" } else { "" })?;
+            if mid {
+                write_row(&self.midpoints, k, ",1")?;
+            }
         }
         Ok(())
     }

@@ -11,8 +11,10 @@
 //! multipliers), the optimum is smooth, and the lap time converges at the
 //! order of the scheme. The difference between successive lap times shrinks
 //! by `2^p` per halving of the step: measured 3.99-4.00 for the trapezoid
-//! and constant controls (`p = 2`), 15.9-16.1 for Hermite-Simpson with free
-//! and with linear midpoint controls (`p = 4`), on 20 to 320 intervals.
+//! and constant controls (`p = 2`), 15.9-16.1 for Hermite-Simpson with free,
+//! with linear and with penalised midpoint controls (`p = 4`; the penalty
+//! of a smooth control's `O(h^2)` departure is `O(h^4)`), on 20 to 320
+//! intervals.
 //! (With `r = 10` a path constraint is active at the optimum; with a mean
 //! curvature of 0.004 1/m the car touches the track limits.)
 
@@ -66,6 +68,7 @@ fn lap_times_converge_at_the_order_of_the_scheme() {
         (Scheme::ConstantControls, 2),
         (Scheme::HermiteSimpson, 4),
         (Scheme::HermiteSimpsonLinear, 4),
+        (Scheme::HermiteSimpsonPenalised, 4),
     ] {
         let (laps, active): (Vec<f64>, Vec<f64>) = meshes.iter().map(|&n| lap(scheme, n)).unzip();
         let worst = active.iter().copied().fold(0.0, f64::max);

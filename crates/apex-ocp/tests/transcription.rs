@@ -35,6 +35,7 @@ fn derivatives_match_finite_differences() {
     for scheme in [
         Scheme::Trapezoidal,
         Scheme::HermiteSimpson,
+        Scheme::HermiteSimpsonPenalised,
         Scheme::ConstantControls,
     ] {
         let p = problem(scheme, 12);
@@ -92,6 +93,7 @@ fn control_samples_follow_the_scheme() {
         (Scheme::Trapezoidal, 1),
         (Scheme::HermiteSimpson, 2),
         (Scheme::HermiteSimpsonLinear, 1),
+        (Scheme::HermiteSimpsonPenalised, 2),
         (Scheme::ConstantControls, 1),
     ] {
         let p = problem(scheme, n);
@@ -122,6 +124,7 @@ fn a_warm_start_on_the_same_problem_gives_the_point_back() {
         Scheme::Trapezoidal,
         Scheme::HermiteSimpson,
         Scheme::HermiteSimpsonLinear,
+        Scheme::HermiteSimpsonPenalised,
         Scheme::ConstantControls,
     ] {
         let p = problem(scheme, 12);

@@ -496,6 +496,7 @@ impl FakeRunner {
             columns: cols.into_iter().map(|(_, c)| c).collect(),
             controls,
             control_samples: Vec::new(),
+            midpoints: Vec::new(),
         };
         (traj, scale)
     }

@@ -159,6 +159,7 @@ mod tests {
             columns: cols.iter().map(|(_, v)| v.to_vec()).collect(),
             controls: Vec::new(),
             control_samples: Vec::new(),
+            midpoints: Vec::new(),
         }
     }
 

@@ -182,6 +182,7 @@ impl CaseRunner for Sparse {
             columns,
             controls: Vec::new(),
             control_samples: Vec::new(),
+            midpoints: Vec::new(),
             ..t.clone()
         }));
         o

@@ -616,6 +616,7 @@ mod tests {
             columns,
             controls: Vec::new(),
             control_samples: Vec::new(),
+            midpoints: Vec::new(),
         }
     }
 
