@@ -81,7 +81,11 @@ fn laps(c: &mut Criterion) {
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(60));
-    for scheme in ["hermite-simpson", "trapezoidal"] {
+    for scheme in [
+        "hermite-simpson",
+        "trapezoidal",
+        "hermite-simpson-penalised",
+    ] {
         let dq = case(ModelChoice::SingleTrackDq, true, scheme);
         group.bench_function(format!("st-dq-homotopy/{scheme}"), |b| {
             b.iter(|| solve(&dq))

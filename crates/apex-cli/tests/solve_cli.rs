@@ -92,7 +92,8 @@ fn a_converged_solve_writes_its_summary_and_trajectory() {
         stages[0]["function_time_s"].is_null(),
         "qss is not an NLP solve"
     );
-    // The default scheme (Hermite-Simpson) writes its midpoints too.
+    // The default scheme (Hermite-Simpson with penalised midpoint
+    // controls) writes its midpoints too.
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let rows = csv.lines().filter(|l| !l.starts_with('#')).count();
     assert_eq!(

@@ -11,7 +11,9 @@
 //! `-c/2`: the Simpson sum `(c + c)/6 - 4 (c/2)/6` and the Hermite
 //! difference `c - c` both vanish), which the point mass's corners excite;
 //! with the midpoint control the mean of its nodes
-//! (`hermite-simpson-linear`) the mode is gone.
+//! (`hermite-simpson-linear`) the mode is gone, and with the departure
+//! from that mean penalised (`hermite-simpson-penalised`, the default) it
+//! is damped.
 
 mod pm_lap;
 
@@ -65,8 +67,9 @@ fn st_dq_zigzag(scheme: Scheme) -> Vec<(String, f64)> {
 fn the_default_scheme_does_not_zig_zag_on_mugello() {
     let trapezoid = st_dq_zigzag(Scheme::Trapezoidal);
     let default = st_dq_zigzag(Scheme::default());
-    // Measured: the trapezoid's steering rate 0.153, the default scheme's
-    // 0.027 (power rates 0.003-0.010 against 0.012-0.021).
+    // Measured with the homotopy pm, st-ce, st-dq of this test: the
+    // trapezoid's steering rate 0.153 (power rates 0.012-0.021), the
+    // default's 0.002 (0.002-0.006); free midpoints' 0.027 (0.003-0.010).
     assert!(worst(&trapezoid) > 0.1, "trapezoid {trapezoid:?}");
     assert!(worst(&default) < 0.05, "{}: {default:?}", Scheme::default());
 }
@@ -76,9 +79,12 @@ fn free_midpoint_controls_let_the_point_mass_zig_zag() {
     let track = mugello();
     let pm = |scheme| solve_point_mass(&track, scheme).trajectory.control_zigzag();
     // Measured (lateral acceleration): trapezoid 0.170, Hermite-Simpson
-    // 0.130, Hermite-Simpson with linear controls 0.009.
+    // 0.130, Hermite-Simpson with linear controls 0.009, penalised 0.001.
     assert!(worst(&pm(Scheme::Trapezoidal)) > 0.1);
     assert!(worst(&pm(Scheme::HermiteSimpson)) > 0.1);
     let linear = pm(Scheme::HermiteSimpsonLinear);
     assert!(worst(&linear) < 0.05, "{linear:?}");
+    // Measured: 0.001.
+    let penalised = pm(Scheme::HermiteSimpsonPenalised);
+    assert!(worst(&penalised) < 0.05, "{penalised:?}");
 }

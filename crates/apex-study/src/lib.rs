@@ -57,7 +57,7 @@
 //!
 //! [mesh]
 //! ds_m = 5.0                     # required, > 0 [m]
-//! scheme = "hermite-simpson"     # or "trapezoidal" (default hermite-simpson)
+//! scheme = "hermite-simpson"     # any of apex_ocp::Scheme::NAMES (default hermite-simpson-penalised)
 //!
 //! [model]
 //! name = "st-dq"                 # required: "pm" | "st-ce" | "st-dq"

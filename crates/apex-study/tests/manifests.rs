@@ -66,7 +66,7 @@ fn defaults_are_resolved() {
     let study = sb.load(BASE).unwrap();
     let c = &study.baseline().case;
     assert_eq!(c.name, "baseline");
-    assert_eq!(c.scheme, "hermite-simpson");
+    assert_eq!(c.scheme, apex_ocp::Scheme::default().name());
     assert!(c.battery);
     assert_eq!(c.homotopy, ModelChoice::SingleTrackDq.default_homotopy());
     assert_eq!(c.track, sb.dir.join("track.csv"));
