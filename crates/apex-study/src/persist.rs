@@ -1189,7 +1189,23 @@ pub fn read_trajectory(text: &str, rec: &TrajectoryRecord) -> Result<apex_ocp::T
             }
         }
     }
-    let names = names.ok_or("no header")?;
+    let mut names = names.ok_or("no header")?;
+    // Hermite-Simpson files alternate node and midpoint rows (`point_kind`
+    // 0 / 1, spec/outputs.md): the nodes are the columns, the rest midpoints.
+    let mut midpoints = Vec::new();
+    if names.last().map(String::as_str) == Some("point_kind") {
+        names.pop();
+        let kind = columns.pop().unwrap_or_default();
+        let split = |col: &Vec<f64>, want: f64| -> Vec<f64> {
+            col.iter()
+                .zip(&kind)
+                .filter(|&(_, &k)| k == want)
+                .map(|(&x, _)| x)
+                .collect()
+        };
+        midpoints = columns.iter().map(|c| split(c, 1.0)).collect();
+        columns = columns.iter().map(|c| split(c, 0.0)).collect();
+    }
     let rows = columns.first().map_or(0, Vec::len);
     if names.len() != rec.columns || rows != rec.rows {
         return Err(format!(
@@ -1205,6 +1221,7 @@ pub fn read_trajectory(text: &str, rec: &TrajectoryRecord) -> Result<apex_ocp::T
         objective: rec.objective.0,
         names,
         columns,
+        midpoints,
         controls: rec.controls.clone(),
         control_samples: Vec::new(),
     })
