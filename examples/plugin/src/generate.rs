@@ -5,9 +5,15 @@
 
 use apex_model::components::DqPms;
 
-/// The speeds of the shipped map's rows [rad/s]: 20 to 480 every 10.
+/// The speeds of the shipped map's rows [rad/s]: 20 to 50 every 5 (where
+/// the losses change fastest with speed), then every 10 to 400, then every 5
+/// to 480 every 2.5 (where the voltage limit bends the envelope, down to
+/// the no-load speed limit, 481.1 rad/s).
 pub fn default_speeds() -> Vec<f64> {
-    (2..=48).map(|k| 10.0 * f64::from(k)).collect()
+    let mut w: Vec<f64> = (4..10).map(|k| 5.0 * f64::from(k)).collect();
+    w.extend((5..40).map(|k| 10.0 * f64::from(k)));
+    w.extend((160..=192).map(|k| 2.5 * f64::from(k)));
+    w
 }
 
 /// The torques of the shipped map's columns [N m]: +-5, +-12.5, +-25, then

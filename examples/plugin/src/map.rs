@@ -17,13 +17,12 @@
 //! # What is interpolated
 //!
 //! The table is turned into loss power `P_loss = P_i - P_m` [W] at its
-//! nodes, splined over `(omega, T)`, and resampled at the nodes of a grid
-//! over `(omega, tau)` with `tau = P_i / omega` (the inverter power as a
-//! torque, on the table's torque axis) by solving `omega tau = omega T +
-//! P_loss(omega, T)` for `T` there. The motor then evaluates
-//! `P_m = P_i - L(omega, P_i / omega)` with `L` the natural bicubic spline
-//! of those losses: no iteration at run time, C2, and exactly differentiable
-//! in any scalar.
+//! nodes (`P_m (1/eta - 1)` motoring, `|P_m| (1 - eta)` generating, with
+//! `P_m = omega T`), which is smooth across `T = 0` where the efficiency
+//! is not, and interpolated over `(omega, T)` by the tensor product of
+//! natural cubic splines (C2; continued linearly outside the table). The
+//! motor solves `P_i = omega T + P_loss(omega, T)` for `T` by Newton's
+//! method ([`EfficiencyMap::shaft_torque`]), then `P_m = omega T`.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -52,11 +51,13 @@ pub struct MapTable {
 
 /// A bad table: where and why.
 fn bad(origin: &str, line: usize, message: impl fmt::Display) -> ModelError {
-    ModelError::invalid(
-        format!("efficiency map {origin}, line {line}"),
-        f64::NAN,
-        message.to_string(),
-    )
+    ModelError::Io {
+        path: origin.to_string(),
+        error: std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("efficiency map, line {line}: {message}"),
+        ),
+    }
 }
 
 fn strictly_increasing(v: &[f64]) -> Option<usize> {
@@ -182,7 +183,7 @@ pub struct EfficiencyMap {
     pub origin: PathBuf,
     /// The table.
     pub table: MapTable,
-    /// Loss power [W] over `(omega, tau = P_i / omega)`.
+    /// Loss power `P_loss(omega, T)` [W].
     loss: Spline2,
     /// The envelope [N m] over `omega`.
     max_torque: Spline,
@@ -195,7 +196,13 @@ impl fmt::Debug for EfficiencyMap {
     // Short, and different for different tables (handles compare Debug forms).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let t = &self.table;
-        let sum: f64 = t.efficiency.iter().flatten().enumerate().map(|(k, e)| e * (1.0 + k as f64).sqrt()).sum();
+        let sum: f64 = t
+            .efficiency
+            .iter()
+            .flatten()
+            .enumerate()
+            .map(|(k, e)| e * (1.0 + k as f64).sqrt())
+            .sum();
         write!(
             f,
             "EfficiencyMap({}, {}x{} points, checksum {sum:.12e}, envelope {:?} {:?})",
@@ -208,19 +215,15 @@ impl fmt::Debug for EfficiencyMap {
     }
 }
 
+/// Newton steps in `f64` before the two in the caller's scalar.
+const NEWTON_F64: usize = 50;
+
 impl EfficiencyMap {
     /// The interpolated map of `table` (read from `origin`).
     pub fn new(table: MapTable, origin: PathBuf) -> Self {
         let (w, tq) = (&table.speeds, &table.torques);
-        let loss_t: Vec<Vec<f64>> = (0..w.len())
+        let loss: Vec<Vec<f64>> = (0..w.len())
             .map(|i| (0..tq.len()).map(|j| table.loss_w(i, j)).collect())
-            .collect();
-        // At a node speed the tensor spline is the row's 1-D spline in T.
-        let resampled: Vec<Vec<f64>> = (0..w.len())
-            .map(|i| {
-                let row = Spline::new(tq.clone(), loss_t[i].clone());
-                tq.iter().map(|&tau| w[i] * tau - w[i] * shaft_torque(&row, w[i], tau)).collect()
-            })
             .collect();
         let peak_torque = table
             .max_torque
@@ -229,7 +232,7 @@ impl EfficiencyMap {
             .fold(0.0f64, |m, t| m.max(t.abs()))
             .max(1.0);
         Self {
-            loss: Spline2::new(w.clone(), tq.clone(), &resampled),
+            loss: Spline2::new(w.clone(), tq.clone(), &loss),
             max_torque: Spline::new(w.clone(), table.max_torque.clone()),
             min_torque: Spline::new(w.clone(), table.min_torque.clone()),
             peak_torque,
@@ -238,10 +241,37 @@ impl EfficiencyMap {
         }
     }
 
-    /// Loss power [W] at inverter output `p_i` [W] and speed `omega` [rad/s] (> 0).
+    /// Loss power [W] at speed `omega` [rad/s] and shaft torque `t` [N m].
     #[inline]
-    pub fn loss<S: Scalar>(&self, p_i: S, omega: S) -> S {
-        self.loss.eval(omega, p_i / omega)
+    pub fn loss_at_torque<S: Scalar>(&self, omega: S, t: S) -> S {
+        self.loss.eval(omega, t)
+    }
+
+    /// The shaft torque `T` [N m] at inverter output `p_i` [W] and speed
+    /// `omega` [rad/s] (> 0): the root of `g(T) = omega T + P_loss(omega, T)
+    /// - P_i`. Newton's method in `f64` to round-off, then two Newton steps
+    /// in `S` from that root: the first carries the exact first
+    /// derivatives (implicit function theorem), the second the exact second
+    /// derivatives (the first step's error is of second order and vanishes
+    /// with its first derivatives at the root). Non-finite if `g` is not
+    /// increasing there (a map whose losses grow faster than the power).
+    pub fn shaft_torque<S: Scalar>(&self, p_i: S, omega: S) -> S {
+        let (p, w) = (p_i.re(), omega.re());
+        let mut t = p / w;
+        for _ in 0..NEWTON_F64 {
+            let (l, lt) = self.loss.eval_dt(w, t);
+            let step = (w * t + l - p) / (w + lt);
+            t -= step;
+            if !(step.abs() > 1e-13 * (1.0 + t.abs())) {
+                break;
+            }
+        }
+        let mut ts = S::from(t);
+        for _ in 0..2 {
+            let (l, lt) = self.loss.eval_dt(omega, ts);
+            ts = ts - (omega * ts + l - p_i) / (omega + lt);
+        }
+        ts
     }
 
     /// The largest motoring torque at `omega` [N m].
@@ -253,36 +283,4 @@ impl EfficiencyMap {
     pub fn min_torque<S: Scalar>(&self, omega: S) -> S {
         self.min_torque.eval(omega)
     }
-}
-
-/// The shaft torque `T` with `omega T + L(T) = omega tau` (`L` the loss
-/// spline at speed `omega`): bracketed, then bisected to round-off (the
-/// left side increases with `T` wherever the motor is not absurdly lossy).
-fn shaft_torque(loss: &Spline, omega: f64, tau: f64) -> f64 {
-    let g = |t: f64| omega * t + loss.eval(t) - omega * tau;
-    let (mut lo, mut hi) = (tau - 1.0, tau + 1.0);
-    let mut step = 1.0;
-    for _ in 0..60 {
-        if g(lo) <= 0.0 {
-            break;
-        }
-        step *= 2.0;
-        lo = tau - step;
-    }
-    step = 1.0;
-    for _ in 0..60 {
-        if g(hi) >= 0.0 {
-            break;
-        }
-        step *= 2.0;
-        hi = tau + step;
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        if g(mid) > 0.0 { hi = mid } else { lo = mid }
-    }
-    0.5 * (lo + hi)
 }

@@ -25,9 +25,9 @@ pub const DEFAULT_MAP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/maps/dq_defa
 
 /// A motor whose losses come from an efficiency map.
 ///
-/// `P_m = P_i - L(omega, P_i / omega)` ([`EfficiencyMap::loss`]); its
-/// limits are the torque envelope, `(T_m - T_max(omega)) / T_peak <= 0` and
-/// `(T_m - T_min(omega)) / T_peak >= 0` with `T_m = P_m / omega`.
+/// `P_m = omega T_m` with `T_m` the root of `P_i = omega T_m +
+/// P_loss(omega, T_m)` ([`EfficiencyMap::shaft_torque`]); its limits are the torque envelope, `(T_m - T_max(omega)) / T_peak <= 0` and
+/// `(T_m - T_min(omega)) / T_peak >= 0`.
 #[derive(Clone, Debug)]
 pub struct MapMotor {
     /// The interpolated map.
@@ -38,8 +38,8 @@ pub struct MapMotor {
 
 impl MotorModel for MapMotor {
     fn evaluate<S: Scalar>(&self, p_i: S, omega: S, _eps: f64) -> MotorOutput<S> {
-        let p_m = p_i - self.map.loss(p_i, omega);
-        let t_m = p_m / omega;
+        let t_m = self.map.shaft_torque(p_i, omega);
+        let p_m = omega * t_m;
         let scale = 1.0 / self.map.peak_torque;
         MotorOutput {
             p_m,

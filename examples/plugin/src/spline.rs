@@ -69,6 +69,21 @@ fn cell<S: Scalar>(t: S, x0: f64, h: f64, side: i8, [a, b, ma, mb]: [S; 4]) -> S
     }
 }
 
+/// The derivative in `t` of [`cell`].
+#[inline]
+fn cell_dt<S: Scalar>(t: S, x0: f64, h: f64, side: i8, [a, b, ma, mb]: [S; 4]) -> S {
+    let slope = (b - a) / h;
+    match side {
+        -1 => slope - (ma * 2.0 + mb) * (h / 6.0),
+        1 => slope + (ma + mb * 2.0) * (h / 6.0),
+        _ => {
+            let u = (t - x0) / h;
+            let v = -u + 1.0;
+            slope + (mb * (u * u * 3.0 - 1.0) - ma * (v * v * 3.0 - 1.0)) * (h / 6.0)
+        }
+    }
+}
+
 /// A natural cubic spline `y(x)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spline {
@@ -130,19 +145,34 @@ impl Spline2 {
 
     /// The value at `(s, t)`.
     pub fn eval<S: Scalar>(&self, s: S, t: S) -> S {
+        self.eval_dt(s, t).0
+    }
+
+    /// The value at `(s, t)` and its derivative in `t`.
+    pub fn eval_dt<S: Scalar>(&self, s: S, t: S) -> (S, S) {
         let (i, sx) = locate(&self.x, s.re());
         let (j, sy) = locate(&self.y, t.re());
         let (hy, y0) = (self.y[j + 1] - self.y[j], self.y[j]);
         let ny = self.y.len();
-        // f and f_xx along y at the two x nodes of the cell, then along x.
+        // f and f_xx along y at the two x nodes of the cell (with their
+        // t-derivatives), then along x (a cell is linear in its data).
         let along_y = |i: usize| {
             let (p, q) = (self.c[i * ny + j], self.c[i * ny + j + 1]);
-            let f = cell(t, y0, hy, sy, [p[0], q[0], p[2], q[2]].map(S::from));
-            let fxx = cell(t, y0, hy, sy, [p[1], q[1], p[3], q[3]].map(S::from));
-            (f, fxx)
+            let f = [p[0], q[0], p[2], q[2]].map(S::from);
+            let fxx = [p[1], q[1], p[3], q[3]].map(S::from);
+            [
+                cell(t, y0, hy, sy, f),
+                cell(t, y0, hy, sy, fxx),
+                cell_dt(t, y0, hy, sy, f),
+                cell_dt(t, y0, hy, sy, fxx),
+            ]
         };
-        let ((a, ma), (b, mb)) = (along_y(i), along_y(i + 1));
-        cell(s, self.x[i], self.x[i + 1] - self.x[i], sx, [a, b, ma, mb])
+        let ([a, ma, at, mat], [b, mb, bt, mbt]) = (along_y(i), along_y(i + 1));
+        let (x0, hx) = (self.x[i], self.x[i + 1] - self.x[i]);
+        (
+            cell(s, x0, hx, sx, [a, b, ma, mb]),
+            cell(s, x0, hx, sx, [at, bt, mat, mbt]),
+        )
     }
 }
 
@@ -155,7 +185,7 @@ mod tests {
         // A natural spline reproduces a straight line exactly, and any data at the nodes.
         let x = vec![0.0, 0.5, 1.7, 2.0, 3.5];
         let s = Spline::new(x.clone(), x.iter().map(|v| 2.0 * v - 1.0).collect());
-        for t in [-1.0, 0.3, 1.9, 3.5, 5.0] {
+        for t in [-1.0f64, 0.3, 1.9, 3.5, 5.0] {
             assert!((s.eval(t) - (2.0 * t - 1.0)).abs() < 1e-12);
         }
         let y = vec![-2.0, 0.0, 0.5, 1.0];
@@ -168,6 +198,12 @@ mod tests {
             for (j, b) in y.iter().enumerate() {
                 assert!((s2.eval(*a, *b) - z[i][j]).abs() < 1e-12);
             }
+        }
+        // The t-derivative against central differences, inside and outside.
+        for (a, b) in [(0.7f64, 0.2f64), (2.9, -1.5), (-0.5, 0.7), (4.0, 1.4)] {
+            let (_, dt): (f64, f64) = s2.eval_dt(a, b);
+            let fd = (s2.eval(a, b + 1e-6) - s2.eval(a, b - 1e-6)) / 2e-6;
+            assert!((dt - fd).abs() < 1e-7, "{dt} {fd}");
         }
     }
 }
