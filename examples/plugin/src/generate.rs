@@ -57,7 +57,11 @@ pub fn envelope(m: &DqPms, omega: f64) -> (f64, f64) {
         let (mut inside, mut outside) = (0.0, omega * t_out + c * t_out * t_out);
         for _ in 0..200 {
             let mid = 0.5 * (inside + outside);
-            if feasible(mid) { inside = mid } else { outside = mid }
+            if feasible(mid) {
+                inside = mid
+            } else {
+                outside = mid
+            }
         }
         m.operating_point(inside, omega).0 / omega
     };

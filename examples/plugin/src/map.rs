@@ -93,7 +93,13 @@ impl MapTable {
             s.parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| bad(origin, line, format!("column {col} ({what}): `{s}` is not a number")))
+                .ok_or_else(|| {
+                    bad(
+                        origin,
+                        line,
+                        format!("column {col} ({what}): `{s}` is not a number"),
+                    )
+                })
         };
         let torques = cells[3..]
             .iter()
@@ -101,13 +107,26 @@ impl MapTable {
             .map(|(k, s)| number(hline, k + 4, s, "torque"))
             .collect::<Result<Vec<_>, _>>()?;
         if let Some(k) = strictly_increasing(&torques) {
-            return Err(bad(origin, hline, format!(
-                "the torques must be strictly increasing: column {} ({} N m) follows {} N m",
-                k + 4, torques[k], torques[k - 1])));
+            return Err(bad(
+                origin,
+                hline,
+                format!(
+                    "the torques must be strictly increasing: column {} ({} N m) follows {} N m",
+                    k + 4,
+                    torques[k],
+                    torques[k - 1]
+                ),
+            ));
         }
         if let Some(k) = torques.iter().position(|&t| t == 0.0) {
-            return Err(bad(origin, hline, format!(
-                "column {}: zero torque has no efficiency; leave it out (the map is interpolated across it)", k + 4)));
+            return Err(bad(
+                origin,
+                hline,
+                format!(
+                    "column {}: zero torque has no efficiency; leave it out (the map is interpolated across it)",
+                    k + 4
+                ),
+            ));
         }
         let mut table = MapTable {
             speeds: Vec::new(),
@@ -120,31 +139,56 @@ impl MapTable {
         for (line, row) in lines {
             let cells: Vec<&str> = row.split(',').map(str::trim).collect();
             if cells.len() != width {
-                return Err(bad(origin, line, format!(
-                    "{} values, expected {width} (speed, the envelope and one efficiency per torque); a missing value?",
-                    cells.len())));
+                return Err(bad(
+                    origin,
+                    line,
+                    format!(
+                        "{} values, expected {width} (speed, the envelope and one efficiency per torque); a missing value?",
+                        cells.len()
+                    ),
+                ));
             }
             let speed = number(line, 1, cells[0], "speed")?;
             if speed <= 0.0 {
-                return Err(bad(origin, line, format!("the speed must be positive, got {speed} rad/s")));
+                return Err(bad(
+                    origin,
+                    line,
+                    format!("the speed must be positive, got {speed} rad/s"),
+                ));
             }
             if let Some(&last) = table.speeds.last()
                 && speed <= last
             {
-                return Err(bad(origin, line, format!(
-                    "the speeds must be strictly increasing: {speed} rad/s follows {last} rad/s")));
+                return Err(bad(
+                    origin,
+                    line,
+                    format!(
+                        "the speeds must be strictly increasing: {speed} rad/s follows {last} rad/s"
+                    ),
+                ));
             }
             let tmax = number(line, 2, cells[1], "max_torque_Nm")?;
             let tmin = number(line, 3, cells[2], "min_torque_Nm")?;
             if tmin > tmax {
-                return Err(bad(origin, line, format!("min_torque_Nm {tmin} exceeds max_torque_Nm {tmax}")));
+                return Err(bad(
+                    origin,
+                    line,
+                    format!("min_torque_Nm {tmin} exceeds max_torque_Nm {tmax}"),
+                ));
             }
             let mut etas = Vec::with_capacity(width - 3);
             for (k, s) in cells[3..].iter().enumerate() {
                 let eta = number(line, k + 4, s, "efficiency")?;
                 if !(eta > 0.0 && eta <= 1.0) {
-                    return Err(bad(origin, line, format!(
-                        "column {} (T = {} N m): efficiency {eta} outside (0, 1]", k + 4, table.torques[k])));
+                    return Err(bad(
+                        origin,
+                        line,
+                        format!(
+                            "column {} (T = {} N m): efficiency {eta} outside (0, 1]",
+                            k + 4,
+                            table.torques[k]
+                        ),
+                    ));
                 }
                 etas.push(eta);
             }
@@ -154,7 +198,11 @@ impl MapTable {
             table.efficiency.push(etas);
         }
         if table.speeds.len() < 2 {
-            return Err(bad(origin, text.lines().count(), "the table needs at least two speed rows"));
+            return Err(bad(
+                origin,
+                text.lines().count(),
+                "the table needs at least two speed rows",
+            ));
         }
         Ok(table)
     }
@@ -172,7 +220,11 @@ impl MapTable {
     pub fn loss_w(&self, i: usize, j: usize) -> f64 {
         let p_m = self.speeds[i] * self.torques[j];
         let eta = self.efficiency[i][j];
-        if p_m > 0.0 { p_m * (1.0 / eta - 1.0) } else { -p_m * (1.0 - eta) }
+        if p_m > 0.0 {
+            p_m * (1.0 / eta - 1.0)
+        } else {
+            -p_m * (1.0 - eta)
+        }
     }
 }
 

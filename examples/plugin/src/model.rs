@@ -9,7 +9,12 @@ use crate::map_motor::EfficiencyMapSpec;
 /// unless it already is an efficiency map (kept, with its own file).
 pub fn with_map_motor(car: &Car) -> Car {
     let mut car = car.clone();
-    if car.motor.as_any().downcast_ref::<EfficiencyMapSpec>().is_none() {
+    if car
+        .motor
+        .as_any()
+        .downcast_ref::<EfficiencyMapSpec>()
+        .is_none()
+    {
         let nominal_efficiency = car.motor.build().nominal_efficiency();
         let mut motor = EfficiencyMapSpec::default();
         motor.nominal_efficiency = nominal_efficiency;

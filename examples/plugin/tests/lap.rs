@@ -17,7 +17,9 @@ fn lap(model: &str, car: toml::Table) -> f64 {
         scheme: "trapezoidal".into(),
         solver: toml::Table::new(),
     };
-    let run = LapSolver::new().solve(&spec, None, None, &mut |_| None).unwrap();
+    let run = LapSolver::new()
+        .solve(&spec, None, None, &mut |_| None)
+        .unwrap();
     run.lap.lap_time().expect("the lap converges")
 }
 
@@ -45,7 +47,11 @@ fn st_map_is_registered_with_its_homotopy() {
     apex_plugin_example::register();
     apex_plugin_example::register(); // idempotent
     let m = ModelChoice::parse("st-map").unwrap();
-    let stages: Vec<String> = m.default_homotopy().iter().map(|s| s.name().to_string()).collect();
+    let stages: Vec<String> = m
+        .default_homotopy()
+        .iter()
+        .map(|s| s.name().to_string())
+        .collect();
     assert_eq!(stages, ["qss", "pm", "st-map-wide", "st-map"]);
     assert!(m.has_battery());
 }

@@ -24,7 +24,9 @@ fn inside_points() -> Vec<(f64, f64)> {
     for k in 0..=45 {
         let w = 22.5 + 10.0 * f64::from(k);
         let (tmax, tmin) = envelope(&dq, w);
-        for f in [-0.97, -0.8, -0.55, -0.3, -0.1, -0.02, 0.02, 0.1, 0.3, 0.55, 0.8, 0.97] {
+        for f in [
+            -0.97, -0.8, -0.55, -0.3, -0.1, -0.02, 0.02, 0.1, 0.3, 0.55, 0.8, 0.97,
+        ] {
             let t = if f > 0.0 { f * tmax } else { -f * tmin };
             pts.push((w, generate::inverter_power(&dq, w, t)));
         }
@@ -35,7 +37,11 @@ fn inside_points() -> Vec<(f64, f64)> {
 #[test]
 fn the_committed_map_is_the_generators() {
     let committed = std::fs::read_to_string(DEFAULT_MAP).unwrap();
-    assert_eq!(committed, generate::default_map_csv(), "rerun the generate-map example");
+    assert_eq!(
+        committed,
+        generate::default_map_csv(),
+        "rerun the generate-map example"
+    );
 }
 
 #[test]
@@ -49,9 +55,14 @@ fn reproduces_the_dq_motor_inside_its_limits() {
         worst_loss = worst_loss.max((got - exact).abs() / loss);
         worst_pm = worst_pm.max((got - exact).abs() / exact.abs().max(1e3));
     }
-    eprintln!("map vs d-q: worst |dP_m| / P_loss {worst_loss:.2e}, / max(|P_m|, 1 kW) {worst_pm:.2e}");
+    eprintln!(
+        "map vs d-q: worst |dP_m| / P_loss {worst_loss:.2e}, / max(|P_m|, 1 kW) {worst_pm:.2e}"
+    );
     // The interpolation error: under 0.2 % of the loss, 5e-4 of the shaft power.
-    assert!(worst_loss < 2e-3 && worst_pm < 5e-4, "{worst_loss} {worst_pm}");
+    assert!(
+        worst_loss < 2e-3 && worst_pm < 5e-4,
+        "{worst_loss} {worst_pm}"
+    );
     // The envelope at the rows and between them.
     let m = map.map.clone();
     let mut worst_env = 0.0f64;
@@ -98,8 +109,16 @@ fn gradients_match_finite_differences() {
         for k in 0..3 {
             let fw = (f(w + hw, p)[k] - f(w - hw, p)[k]) / (2.0 * hw);
             let fp = (f(w, p + hp)[k] - f(w, p - hp)[k]) / (2.0 * hp);
-            assert!(close(adw[k], fw, 1e-6), "d/domega {k} at {w} {p}: {} {fw}", adw[k]);
-            assert!(close(adp[k], fp, 1e-6), "d/dP_i {k} at {w} {p}: {} {fp}", adp[k]);
+            assert!(
+                close(adw[k], fw, 1e-6),
+                "d/domega {k} at {w} {p}: {} {fw}",
+                adw[k]
+            );
+            assert!(
+                close(adp[k], fp, 1e-6),
+                "d/dP_i {k} at {w} {p}: {} {fp}",
+                adp[k]
+            );
             worst = worst.max((adw[k] - fw).abs() / (1.0 + fw.abs()));
             worst = worst.max((adp[k] - fp).abs() / (1.0 + fp.abs()));
         }
@@ -112,13 +131,19 @@ fn gradients_match_finite_differences() {
 fn hessians_match_finite_differences_of_the_gradient() {
     let m = motor();
     let grad = |w: f64, p: f64| {
-        let x = [HyperDual::<2>::variable(p, 0), HyperDual::<2>::variable(w, 1)];
+        let x = [
+            HyperDual::<2>::variable(p, 0),
+            HyperDual::<2>::variable(w, 1),
+        ];
         let o = m.evaluate(x[0], x[1], 500.0);
         [o.p_m, o.limits[0], o.limits[1]].map(|v| v.gradient())
     };
     let mut worst = 0.0f64;
     for (w, p) in POINTS {
-        let x = [HyperDual::<2>::variable(p, 0), HyperDual::<2>::variable(w, 1)];
+        let x = [
+            HyperDual::<2>::variable(p, 0),
+            HyperDual::<2>::variable(w, 1),
+        ];
         let o = m.evaluate(x[0], x[1], 500.0);
         let h = [o.p_m, o.limits[0], o.limits[1]].map(|v| v.hessian());
         let steps = [1e-2, 1e-4];
@@ -133,7 +158,11 @@ fn hessians_match_finite_differences_of_the_gradient() {
                     let fd = (up[k][i] - dn[k][i]) / (2.0 * hj);
                     let scale = 1.0 + h[k][i][i].abs().max(fd.abs());
                     let err = (h[k][i][j] - fd).abs() / scale;
-                    assert!(err < 1e-5, "H[{k}][{i}][{j}] at {w} {p}: {} vs {fd}", h[k][i][j]);
+                    assert!(
+                        err < 1e-5,
+                        "H[{k}][{i}][{j}] at {w} {p}: {} vs {fd}",
+                        h[k][i][j]
+                    );
                     worst = worst.max(err);
                 }
                 assert_eq!(h[k][0][1], h[k][1][0]);
@@ -176,20 +205,50 @@ fn bad_tables_name_the_file_the_line_and_the_fault() {
     let cases = [
         ("", "line 1: the file has no header line"),
         ("speed,max,min,-10,10\n", "line 1: the header must be"),
-        ("speed_rad_s,max_torque_Nm,min_torque_Nm,10,-10\n100,5,-5,0.9,0.9\n", "strictly increasing"),
-        ("speed_rad_s,max_torque_Nm,min_torque_Nm,-10,0,10\n", "zero torque"),
-        (&format!("{h}100,5,-5,0.9,0.9\n100,5,-5,0.9,0.9\n"), "line 3: the speeds must be strictly increasing"),
-        (&format!("{h}# a comment\n100,5,-5,0.9\n"), "line 3: 4 values, expected 5"),
-        (&format!("{h}100,5,-5,0.9,\n"), "line 2: column 5 (efficiency) is empty"),
-        (&format!("{h}100,5,-5,0.9,1.2\n200,5,-5,0.9,0.9\n"), "line 2: column 5 (T = 10 N m): efficiency 1.2 outside (0, 1]"),
-        (&format!("{h}100,5,-5,0.9,0\n200,5,-5,0.9,0.9\n"), "efficiency 0 outside (0, 1]"),
-        (&format!("{h}100,5,-5,x,0.9\n"), "line 2: column 4 (efficiency): `x` is not a number"),
+        (
+            "speed_rad_s,max_torque_Nm,min_torque_Nm,10,-10\n100,5,-5,0.9,0.9\n",
+            "strictly increasing",
+        ),
+        (
+            "speed_rad_s,max_torque_Nm,min_torque_Nm,-10,0,10\n",
+            "zero torque",
+        ),
+        (
+            &format!("{h}100,5,-5,0.9,0.9\n100,5,-5,0.9,0.9\n"),
+            "line 3: the speeds must be strictly increasing",
+        ),
+        (
+            &format!("{h}# a comment\n100,5,-5,0.9\n"),
+            "line 3: 4 values, expected 5",
+        ),
+        (
+            &format!("{h}100,5,-5,0.9,\n"),
+            "line 2: column 5 (efficiency) is empty",
+        ),
+        (
+            &format!("{h}100,5,-5,0.9,1.2\n200,5,-5,0.9,0.9\n"),
+            "line 2: column 5 (T = 10 N m): efficiency 1.2 outside (0, 1]",
+        ),
+        (
+            &format!("{h}100,5,-5,0.9,0\n200,5,-5,0.9,0.9\n"),
+            "efficiency 0 outside (0, 1]",
+        ),
+        (
+            &format!("{h}100,5,-5,x,0.9\n"),
+            "line 2: column 4 (efficiency): `x` is not a number",
+        ),
         (&format!("{h}100,5,-5,0.9,0.9\n"), "at least two speed rows"),
-        (&format!("{h}-1,5,-5,0.9,0.9\n"), "line 2: the speed must be positive"),
+        (
+            &format!("{h}-1,5,-5,0.9,0.9\n"),
+            "line 2: the speed must be positive",
+        ),
     ];
     for (text, expected) in cases {
         let e = parse_err(text);
-        assert!(e.contains("bad.csv") && e.contains(expected), "{e}\n  expected: {expected}");
+        assert!(
+            e.contains("bad.csv") && e.contains(expected),
+            "{e}\n  expected: {expected}"
+        );
     }
     let ok = format!("{h}100,5,-5,0.9,0.9\n200,5,-5,0.9,0.9\n");
     assert!(MapTable::parse(&ok, "ok.csv").is_ok());
@@ -204,8 +263,12 @@ fn car_tables_select_the_map_and_report_bad_files() {
     // A table of its own defaults (the shipped map) and a missing file.
     let car = Car::from_toml_str("[motor]\ntype = \"EfficiencyMap\"\n").unwrap();
     assert!(car.validate().is_ok());
-    let e = Car::from_toml_str("[motor]\ntype = \"EfficiencyMap\"\nmap = \"no/such.csv\"\n").unwrap_err();
-    assert!(matches!(e, ModelError::Io { .. }) && e.to_string().contains("no/such.csv"), "{e}");
+    let e = Car::from_toml_str("[motor]\ntype = \"EfficiencyMap\"\nmap = \"no/such.csv\"\n")
+        .unwrap_err();
+    assert!(
+        matches!(e, ModelError::Io { .. }) && e.to_string().contains("no/such.csv"),
+        "{e}"
+    );
     // It writes back its path and reads again.
     let again = Car::from_toml_str(&car.to_toml_string().unwrap()).unwrap();
     assert!(again.validate().is_ok());
