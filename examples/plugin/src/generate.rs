@@ -26,7 +26,7 @@ pub fn default_torques() -> Vec<f64> {
     t
 }
 
-/// Inverter power [W] at shaft torque `t_m` [N m] and speed `omega`
+/// Inverter power \[W\] at shaft torque `t_m` [N m] and speed `omega`
 /// (inverting the d-q motor's `T_m = T_em - T_d`, `P_i = omega T_em + c T_em^2`).
 pub fn inverter_power(m: &DqPms, omega: f64, t_m: f64) -> f64 {
     let t_em = t_m + m.dissipation_torque(omega);

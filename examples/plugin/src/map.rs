@@ -16,7 +16,7 @@
 //!
 //! # What is interpolated
 //!
-//! The table is turned into loss power `P_loss = P_i - P_m` [W] at its
+//! The table is turned into loss power `P_loss = P_i - P_m` \[W\] at its
 //! nodes (`P_m (1/eta - 1)` motoring, `|P_m| (1 - eta)` generating, with
 //! `P_m = omega T`), which is smooth across `T = 0` where the efficiency
 //! is not, and interpolated over `(omega, T)` by the tensor product of
@@ -216,7 +216,7 @@ impl MapTable {
         Self::parse(&text, &path.display().to_string())
     }
 
-    /// Loss power `P_i - P_m` [W] at node `(i, j)`.
+    /// Loss power `P_i - P_m` \[W\] at node `(i, j)`.
     pub fn loss_w(&self, i: usize, j: usize) -> f64 {
         let p_m = self.speeds[i] * self.torques[j];
         let eta = self.efficiency[i][j];
@@ -235,7 +235,7 @@ pub struct EfficiencyMap {
     pub origin: PathBuf,
     /// The table.
     pub table: MapTable,
-    /// Loss power `P_loss(omega, T)` [W].
+    /// Loss power `P_loss(omega, T)` \[W\].
     loss: Spline2,
     /// The envelope [N m] over `omega`.
     max_torque: Spline,
@@ -293,16 +293,16 @@ impl EfficiencyMap {
         }
     }
 
-    /// Loss power [W] at speed `omega` [rad/s] and shaft torque `t` [N m].
+    /// Loss power \[W\] at speed `omega` [rad/s] and shaft torque `t` [N m].
     #[inline]
     pub fn loss_at_torque<S: Scalar>(&self, omega: S, t: S) -> S {
         self.loss.eval(omega, t)
     }
 
-    /// The shaft torque `T` [N m] at inverter output `p_i` [W] and speed
-    /// `omega` [rad/s] (> 0): the root of `g(T) = omega T + P_loss(omega, T)
-    /// - P_i`. Newton's method in `f64` to round-off, then two Newton steps
-    /// in `S` from that root: the first carries the exact first
+    /// The shaft torque `T` [N m] at inverter output `p_i` \[W\] and speed
+    /// `omega` [rad/s] (> 0): the root of
+    /// `g(T) = omega T + P_loss(omega, T) - P_i`. Newton's method in `f64`
+    /// to round-off, then two Newton steps in `S` from that root: the first carries the exact first
     /// derivatives (implicit function theorem), the second the exact second
     /// derivatives (the first step's error is of second order and vanishes
     /// with its first derivatives at the root). Non-finite if `g` is not
@@ -314,7 +314,8 @@ impl EfficiencyMap {
             let (l, lt) = self.loss.eval_dt(w, t);
             let step = (w * t + l - p) / (w + lt);
             t -= step;
-            if !(step.abs() > 1e-13 * (1.0 + t.abs())) {
+            let converged = step.abs() <= 1e-13 * (1.0 + t.abs());
+            if converged || !step.is_finite() {
                 break;
             }
         }
