@@ -118,28 +118,54 @@ pub(crate) use dispatch;
 /// Declares the handle of a component kind: a cheap-to-clone owner of any
 /// implementor's trait object. Two handles are equal when their models'
 /// `Debug` forms are (every parameter, for derived `Debug`).
+///
+/// The handle also keeps a copy of apex's own variants (`$Fast`, a `match`
+/// over the listed types, `Open` for any other): their calls are static and
+/// inline as before the components were opened, where a dynamic call per
+/// component costs a third more on the model's cheapest evaluations
+/// (docs/performance.md, "open components").
 macro_rules! handle {
-    ($(#[$doc:meta])* $Handle:ident : $Dyn:ident, $Model:ident) => {
+    ($(#[$doc:meta])* $Handle:ident : $Dyn:ident, $Model:ident, $Fast:ident [$($V:ident),*]) => {
         $(#[$doc])*
         #[derive(Clone)]
-        pub struct $Handle(std::sync::Arc<dyn $Dyn>);
+        pub struct $Handle {
+            open: std::sync::Arc<dyn $Dyn>,
+            fast: $Fast,
+        }
+
+        /// apex's own variants of the kind, dispatched statically.
+        #[derive(Clone, Debug)]
+        #[allow(clippy::large_enum_variant)]
+        enum $Fast {
+            $($V($V),)*
+            Open,
+        }
 
         impl $Handle {
             /// The handle of a component model (any crate's).
             pub fn new(model: impl $Model + std::fmt::Debug + Send + Sync + 'static) -> Self {
-                Self(std::sync::Arc::new(model))
+                let any: &dyn std::any::Any = &model;
+                let fast = $(if let Some(m) = any.downcast_ref::<$V>() {
+                    $Fast::$V(m.clone())
+                } else)* {
+                    $Fast::Open
+                };
+                Self {
+                    open: std::sync::Arc::new(model),
+                    fast,
+                }
             }
         }
 
         impl std::fmt::Debug for $Handle {
             fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                self.0.fmt(f)
+                self.open.fmt(f)
             }
         }
 
         impl PartialEq for $Handle {
             fn eq(&self, other: &Self) -> bool {
-                format!("{:?}", self.0) == format!("{:?}", other.0)
+                format!("{:?}", self.open) == format!("{:?}", other.open)
             }
         }
     };

@@ -329,42 +329,60 @@ impl<T: BatteryModel + std::fmt::Debug + Send + Sync> DynBattery for T {
 
 handle! {
     /// A battery of any crate, ready to evaluate ([`BatterySpec::build`]).
-    Battery: DynBattery, BatteryModel
+    Battery: DynBattery, BatteryModel, FastBattery [ShepherdBattery, DisabledBattery]
+}
+
+/// `$e` with `$m` bound to apex's own variant, or `$open` for another crate's.
+macro_rules! by_variant {
+    ($self:ident, $m:ident => $e:expr, open => $open:expr) => {
+        match &$self.fast {
+            FastBattery::ShepherdBattery($m) => $e,
+            FastBattery::DisabledBattery($m) => $e,
+            FastBattery::Open => $open,
+        }
+    };
 }
 
 impl BatteryModel for Battery {
     fn is_enabled(&self) -> bool {
-        self.0.is_enabled_dyn()
+        by_variant!(self, m => BatteryModel::is_enabled(m), open => self.open.is_enabled_dyn())
     }
     fn capacity_c(&self) -> f64 {
-        self.0.capacity_c_dyn()
+        by_variant!(self, m => BatteryModel::capacity_c(m), open => self.open.capacity_c_dyn())
     }
     fn charge_window_c(&self) -> (f64, f64) {
-        self.0.charge_window_c_dyn()
+        by_variant!(self, m => BatteryModel::charge_window_c(m), open => self.open.charge_window_c_dyn())
     }
     fn initial_charge_c(&self) -> f64 {
-        self.0.initial_charge_c_dyn()
+        by_variant!(self, m => BatteryModel::initial_charge_c(m), open => self.open.initial_charge_c_dyn())
     }
     fn current_limits_a(&self) -> (f64, f64) {
-        self.0.current_limits_a_dyn()
+        by_variant!(self, m => BatteryModel::current_limits_a(m), open => self.open.current_limits_a_dyn())
     }
     fn power_bound_w(&self) -> f64 {
-        self.0.power_bound_w_dyn()
+        by_variant!(self, m => BatteryModel::power_bound_w(m), open => self.open.power_bound_w_dyn())
     }
     #[inline(always)]
     fn open_circuit_voltage<S: Scalar>(&self, q_c: S) -> S {
-        dispatch!(
+        by_variant!(self, m => m.open_circuit_voltage(q_c), open => dispatch!(
             S,
-            &*self.0,
+            &*self.open,
             BatteryAt::open_circuit_voltage_at,
             [q_c],
             [],
             compose
-        )
+        ))
     }
     #[inline(always)]
     fn current<S: Scalar>(&self, q_c: S, p_bl: S) -> S {
-        dispatch!(S, &*self.0, BatteryAt::current_at, [q_c, p_bl], [], compose)
+        by_variant!(self, m => m.current(q_c, p_bl), open => dispatch!(
+            S,
+            &*self.open,
+            BatteryAt::current_at,
+            [q_c, p_bl],
+            [],
+            compose
+        ))
     }
 }
 

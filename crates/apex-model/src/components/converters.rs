@@ -234,7 +234,8 @@ impl FixedSplitBrakes {
 /// motor).
 macro_rules! open_converter {
     (
-        $(#[$doc:meta])* $Model:ident, $At:ident, $Dyn:ident, $Handle:ident, $Spec:ident;
+        $(#[$doc:meta])* $Model:ident, $At:ident, $Dyn:ident, $Handle:ident, $Spec:ident,
+        $Fast:ident [$V:ident];
         scalar { $( $(#[$mdoc:meta])* fn $m:ident / $m_at:ident ( $($a:ident),+ ; $($p:ident : $pt:ty),* ) -> $Out:ty, $lift:expr; )+ }
         info { $( $(#[$idoc:meta])* fn $i:ident / $i_dyn:ident ( $($ia:ident : $iat:ty),* ) -> $iout:ty; )* }
     ) => {
@@ -275,15 +276,23 @@ macro_rules! open_converter {
 
         handle! {
             #[doc = concat!("A handle of any crate's [`", stringify!($Model), "`] ([`", stringify!($Spec), "::build`]).")]
-            $Handle: $Dyn, $Model
+            $Handle: $Dyn, $Model, $Fast [$V]
         }
 
         impl $Model for $Handle {
             $( #[inline(always)]
                fn $m<S: Scalar>(&self, $($a: S),+ $(, $p: $pt)*) -> $Out {
-                   dispatch!(S, &*self.0, $At::$m_at, [$($a),+], [$($p),*], $lift)
+                   match &self.fast {
+                       $Fast::$V(m) => m.$m($($a),+ $(, $p)*),
+                       $Fast::Open => dispatch!(S, &*self.open, $At::$m_at, [$($a),+], [$($p),*], $lift),
+                   }
                } )+
-            $( fn $i(&self $(, $ia: $iat)*) -> $iout { self.0.$i_dyn($($ia),*) } )*
+            $( fn $i(&self $(, $ia: $iat)*) -> $iout {
+                   match &self.fast {
+                       $Fast::$V(m) => $Model::$i(m $(, $ia)*),
+                       $Fast::Open => self.open.$i_dyn($($ia),*),
+                   }
+               } )*
         }
 
         spec_trait! {
@@ -295,7 +304,8 @@ macro_rules! open_converter {
 
 open_converter! {
     /// The generator driven by the engine, generic over the scalar.
-    GeneratorModel, GeneratorAt, DynGenerator, Generator, GeneratorSpec;
+    GeneratorModel, GeneratorAt, DynGenerator, Generator, GeneratorSpec,
+    FastGenerator [ConstantEfficiencyGenerator];
     scalar {
         /// Engine power `P_e` [W] for generator power `P_g` [W].
         fn engine_power / engine_power_at (p_g;) -> S, compose;
@@ -311,7 +321,8 @@ open_converter! {
 
 open_converter! {
     /// The DC/DC converter between the battery and the DC link.
-    DcDcModel, DcDcAt, DynDcDc, DcDc, DcDcSpec;
+    DcDcModel, DcDcAt, DynDcDc, DcDc, DcDcSpec,
+    FastDcDc [ConstantEfficiencyDcDc];
     scalar {
         /// Cell-side power `P_bl` [W] for DC-link side power `P_b` [W];
         /// `eps` [W] smooths the one-way efficiencies.
@@ -325,7 +336,8 @@ open_converter! {
 
 open_converter! {
     /// The inverter between the DC link and the motor.
-    InverterModel, InverterAt, DynInverter, Inverter, InverterSpec;
+    InverterModel, InverterAt, DynInverter, Inverter, InverterSpec,
+    FastInverter [ConstantEfficiencyInverter];
     scalar {
         /// Motor-side power `P_i` [W] from the DC-link power `p_dc` [W].
         fn output / output_at (p_dc; eps: f64) -> S, compose;
@@ -338,7 +350,8 @@ open_converter! {
 
 open_converter! {
     /// The transmission from the motor shaft to the wheels.
-    TransmissionModel, TransmissionAt, DynTransmission, Transmission, TransmissionSpec;
+    TransmissionModel, TransmissionAt, DynTransmission, Transmission, TransmissionSpec,
+    FastTransmission [FixedRatioTransmission];
     scalar {
         /// Wheel-side power `P_t` [W] from shaft power `P_m` [W].
         fn output / output_at (p_m; eps: f64) -> S, compose;
@@ -353,7 +366,8 @@ open_converter! {
 
 open_converter! {
     /// The brakes: how the longitudinal force splits between the axles.
-    BrakesModel, BrakesAt, DynBrakes, Brakes, BrakesSpec;
+    BrakesModel, BrakesAt, DynBrakes, Brakes, BrakesSpec,
+    FastBrakes [FixedSplitBrakes];
     scalar {
         /// Front and rear longitudinal forces `(S_f, S_r)` [N] for wheel
         /// power `P_w` [W] at speed `u` [m/s].

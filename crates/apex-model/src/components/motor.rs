@@ -141,32 +141,43 @@ impl<T: MotorModel + std::fmt::Debug + Send + Sync> DynMotor for T {
 
 handle! {
     /// A motor of any crate, ready to evaluate ([`MotorSpec::build`]).
-    Motor: DynMotor, MotorModel
+    Motor: DynMotor, MotorModel, FastMotor [DqPms, ConstantEfficiencyMotor]
+}
+
+/// `$e` with `$m` bound to apex's own variant, or `$open` for another crate's.
+macro_rules! by_variant {
+    ($self:ident, $m:ident => $e:expr, open => $open:expr) => {
+        match &$self.fast {
+            FastMotor::DqPms($m) => $e,
+            FastMotor::ConstantEfficiencyMotor($m) => $e,
+            FastMotor::Open => $open,
+        }
+    };
 }
 
 impl MotorModel for Motor {
     #[inline(always)]
     fn evaluate<S: Scalar>(&self, p_i: S, omega: S, eps: f64) -> MotorOutput<S> {
-        dispatch!(
+        by_variant!(self, m => m.evaluate(p_i, omega, eps), open => dispatch!(
             S,
-            &*self.0,
+            &*self.open,
             MotorAt::evaluate_at,
             [p_i, omega],
             [eps],
             |x, o: MotorOutput<HyperDual<2>>| o.compose(x)
-        )
+        ))
     }
     fn nominal_efficiency(&self) -> f64 {
-        self.0.nominal_efficiency_dyn()
+        by_variant!(self, m => MotorModel::nominal_efficiency(m), open => self.open.nominal_efficiency_dyn())
     }
     fn limits(&self) -> Vec<PathConstraint> {
-        self.0.limits_dyn()
+        by_variant!(self, m => MotorModel::limits(m), open => self.open.limits_dyn())
     }
     fn signal_names(&self) -> Vec<&'static str> {
-        self.0.signal_names_dyn()
+        by_variant!(self, m => MotorModel::signal_names(m), open => self.open.signal_names_dyn())
     }
     fn signals(&self, p_i: f64, omega: f64, eps: f64) -> [f64; MAX_MOTOR_SIGNALS] {
-        self.0.signals_dyn(p_i, omega, eps)
+        by_variant!(self, m => MotorModel::signals(m, p_i, omega, eps), open => self.open.signals_dyn(p_i, omega, eps))
     }
 }
 

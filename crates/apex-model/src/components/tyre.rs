@@ -221,29 +221,40 @@ impl<T: TyreModel + std::fmt::Debug + Send + Sync> DynTyre for T {
 
 handle! {
     /// A tyre of any crate, ready to evaluate ([`TyreSpec::build`]).
-    Tyre: DynTyre, TyreModel
+    Tyre: DynTyre, TyreModel, FastTyre [LinearTyre, MagicFormulaTyre]
+}
+
+/// `$e` with `$m` bound to apex's own variant, or `$open` for another crate's.
+macro_rules! by_variant {
+    ($self:ident, $m:ident => $e:expr, open => $open:expr) => {
+        match &$self.fast {
+            FastTyre::LinearTyre($m) => $e,
+            FastTyre::MagicFormulaTyre($m) => $e,
+            FastTyre::Open => $open,
+        }
+    };
 }
 
 impl TyreModel for Tyre {
     #[inline(always)]
     fn lateral_force<S: Scalar>(&self, slip: S, load: S) -> S {
-        dispatch!(
+        by_variant!(self, m => m.lateral_force(slip, load), open => dispatch!(
             S,
-            &*self.0,
+            &*self.open,
             TyreAt::lateral_force_at,
             [slip, load],
             [],
             compose
-        )
+        ))
     }
     fn friction_coefficient(&self) -> f64 {
-        self.0.friction_coefficient_dyn()
+        by_variant!(self, m => TyreModel::friction_coefficient(m), open => self.open.friction_coefficient_dyn())
     }
     fn cornering_stiffness_per_rad(&self) -> f64 {
-        self.0.cornering_stiffness_per_rad_dyn()
+        by_variant!(self, m => TyreModel::cornering_stiffness_per_rad(m), open => self.open.cornering_stiffness_per_rad_dyn())
     }
     fn slip_for_force(&self, force: f64, load: f64) -> f64 {
-        self.0.slip_for_force_dyn(force, load)
+        by_variant!(self, m => TyreModel::slip_for_force(m, force, load), open => self.open.slip_for_force_dyn(force, load))
     }
 }
 
