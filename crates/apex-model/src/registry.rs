@@ -252,19 +252,18 @@ pub fn model_names() -> Vec<String> {
 
 /// The model called `name`; an unknown name is an error listing the known ones.
 pub fn model(name: &str) -> Result<ModelEntry, ModelError> {
-    let models = models();
-    models
-        .iter()
-        .find(|m| m.name == name)
-        .cloned()
-        .ok_or_else(|| ModelError::UnknownModel {
-            name: name.to_string(),
-            valid: models
-                .iter()
-                .map(|m| m.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-        })
+    let models = registry().read().unwrap_or_else(|e| e.into_inner());
+    if let Some(m) = models.iter().find(|m| m.name == name) {
+        return Ok(m.clone());
+    }
+    Err(ModelError::UnknownModel {
+        name: name.to_string(),
+        valid: models
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+    })
 }
 
 /// A model name with an optional `-battery` / `-nobattery` suffix
