@@ -5,7 +5,7 @@ use plotters::prelude::*;
 
 use apex_ocp::Trajectory;
 
-use super::style::{Ctx, FAMILY, Figure, LABEL, TICK, TITLE, tick, viridis};
+use super::style::{Ctx, FAMILY, Figure, LABEL, TICK, TITLE, draw_polyline, tick, viridis};
 
 /// A polyline on the map \[m\].
 type Line = Vec<(f64, f64)>;
@@ -142,12 +142,7 @@ impl Figure for TrackMap {
             .ctx()?;
         if let Some((l, r)) = &self.edges {
             for edge in [l, r] {
-                chart
-                    .draw_series(LineSeries::new(
-                        edge.iter().copied(),
-                        RGBColor(90, 90, 90).stroke_width(2),
-                    ))
-                    .ctx()?;
+                draw_polyline(&mut chart, edge, RGBColor(90, 90, 90), 2)?;
             }
         }
         let (umin, umax) = self

@@ -4,7 +4,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::style::{Ctx, FAMILY, Figure, LABEL, TICK, TITLE, color, padded_range, tick};
+use super::style::{
+    Ctx, FAMILY, Figure, LABEL, TICK, TITLE, color, draw_polyline, padded_range, tick,
+};
 
 /// How a series is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -194,11 +196,8 @@ fn draw_panel<DB: DrawingBackend>(
     let mut labelled = 0;
     for s in &panel.series {
         let c = color(s.color);
-        let line = c.stroke_width(3);
         let drawn = match s.mark {
-            Mark::Line => chart
-                .draw_series(LineSeries::new(s.points.iter().copied(), line))
-                .ctx()?,
+            Mark::Line => draw_polyline(&mut chart, &s.points, c, 3)?,
             Mark::Points => chart
                 .draw_series(
                     s.points
@@ -207,9 +206,7 @@ fn draw_panel<DB: DrawingBackend>(
                 )
                 .ctx()?,
             Mark::LinePoints => {
-                chart
-                    .draw_series(LineSeries::new(s.points.iter().copied(), line))
-                    .ctx()?;
+                draw_polyline(&mut chart, &s.points, c, 3)?;
                 chart
                     .draw_series(s.points.iter().map(|&p| Circle::new(p, 6, c.filled())))
                     .ctx()?
@@ -239,4 +236,69 @@ fn draw_panel<DB: DrawingBackend>(
             .ctx()?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    /// The topmost rows painted in palette colours 0 and 1 by `fig` (drawn
+    /// 1200 x 600 in memory).
+    fn top_rows(fig: &Panels) -> (usize, usize) {
+        let (w, h) = (1200usize, 600usize);
+        let mut buf = vec![255u8; w * h * 3];
+        {
+            let root =
+                BitMapBackend::with_buffer(&mut buf, (w as u32, h as u32)).into_drawing_area();
+            super::super::style::register_font().unwrap();
+            fig.draw(&root).unwrap();
+            root.present().unwrap();
+        }
+        let top = |c: RGBColor| {
+            buf.chunks(3)
+                .position(|px| px == [c.0, c.1, c.2])
+                .map_or(h, |k| k / w)
+        };
+        (top(color(0)), top(color(1)))
+    }
+
+    #[test]
+    fn lines_never_rise_above_their_data() {
+        // Powers as the solver gives them: slow drifts, steep steps into and
+        // out of a limit, a node per pixel (plotters' own thick polyline
+        // drew such corners as spikes past the limit, e.g. results/paper's
+        // engine power at 140 kW where the data stop at 125 kW).
+        for seed in 0..40 {
+            let mut rng = SplitMix64::new(seed);
+            let mut y: f64 = 80.0;
+            let data: Vec<(f64, f64)> = (0..1000)
+                .map(|k| {
+                    let r = rng.next_f64();
+                    y += if r < 0.05 {
+                        200.0 * (rng.next_f64() - 0.5)
+                    } else {
+                        r - 0.6
+                    };
+                    y = y.clamp(-15.0, 125.0);
+                    (5.0 * k as f64, y)
+                })
+                .collect();
+            let top = data.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+            let panel = Panel {
+                series: vec![
+                    Series::new("", data, Mark::Line, 0),
+                    Series::new("", vec![(0.0, top), (5000.0, top)], Mark::Line, 1),
+                ],
+                ..Panel::default()
+            };
+            let mut fig = Panels::new("", vec![panel]);
+            fig.size = (1200, 600);
+            let (line, limit) = top_rows(&fig);
+            assert!(
+                line + 1 >= limit,
+                "seed {seed}: the line reaches row {line}, its maximum is at row {limit}"
+            );
+        }
+    }
 }

@@ -8,7 +8,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
+use plotters::chart::SeriesAnno;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::output::{sibling, write_atomic};
@@ -80,6 +82,39 @@ pub(crate) fn tick(v: &f64) -> String {
     } else {
         s.to_string()
     }
+}
+
+/// The chart type of every x-y panel.
+pub(crate) type Chart2d<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws a polyline `width` pixels wide as separate segments with round
+/// joins. plotters strokes a whole polyline with miter joins, whose points
+/// at a sharp corner of the data reach far past it (an engine power of
+/// 125 kW drawn as a 140 kW spike), and a figure must never show a value the
+/// data do not have. Returns the segments' series, for a legend entry.
+pub(crate) fn draw_polyline<'c, 'a, DB: DrawingBackend + 'a>(
+    chart: &'c mut Chart2d<'a, DB>,
+    points: &[(f64, f64)],
+    color: RGBColor,
+    width: u32,
+) -> Result<&'c mut SeriesAnno<'a, DB>, String> {
+    let joint = width / 2;
+    if joint > 0 {
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|&p| Circle::new(p, joint, color.filled())),
+            )
+            .ctx()?;
+    }
+    chart
+        .draw_series(
+            points
+                .windows(2)
+                .map(|w| PathElement::new(vec![w[0], w[1]], color.stroke_width(width))),
+        )
+        .ctx()
 }
 
 /// Registers the bundled font once per process.
