@@ -103,6 +103,7 @@
 #![warn(missing_docs)]
 
 pub mod case;
+pub mod delta;
 pub mod ensemble;
 pub mod error;
 pub mod execute;

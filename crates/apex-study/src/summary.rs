@@ -5,11 +5,13 @@
 //! case's reference (the baseline unless the manifest says otherwise), in
 //! seconds and percent of the reference's lap time.
 
+use std::collections::HashMap;
 use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
 use crate::case::StageOutcome;
+use crate::delta::{DeltaSummary, Stretch, delta_time};
 use crate::execute::RunReport;
 use crate::study::{Role, Study};
 
@@ -149,6 +151,10 @@ pub struct CaseSummary {
     pub shape: Option<crate::shape::LapShape>,
     /// The trajectory file, relative to the result directory.
     pub trajectory: Option<String>,
+    /// Where it gains and loses time against the baseline (compared cases
+    /// on the baseline's track, see [`crate::delta`]).
+    #[serde(default)]
+    pub delta_time: Option<DeltaSummary>,
     /// Remarks of the runner.
     pub notes: Vec<String>,
 }
@@ -183,11 +189,32 @@ pub fn trajectory_path(case: &str) -> String {
     format!("cases/{case}/trajectory.csv")
 }
 
+/// Each compared case's gains and losses against the baseline, by name.
+fn delta_summaries(study: &Study, report: &RunReport) -> HashMap<String, DeltaSummary> {
+    let Some(base) = report.outcomes[0].trajectory.as_deref() else {
+        return HashMap::new();
+    };
+    let base_name = &study.baseline().case.name;
+    crate::plot::compared_cases(study, report)
+        .into_iter()
+        .filter(|&i| i != 0)
+        .filter_map(|i| {
+            let t = report.outcomes[i].trajectory.as_deref()?;
+            let channel = delta_time(t, base)?;
+            Some((
+                study.cases[i].case.name.clone(),
+                DeltaSummary::of(base_name, &channel)?,
+            ))
+        })
+        .collect()
+}
+
 impl Summary {
     /// Builds the summary of a run; `plots` and `notes` come from the
     /// plotting step.
     pub fn new(study: &Study, report: &RunReport, plots: Vec<String>, notes: Vec<String>) -> Self {
         let mut counts = Counts::default();
+        let delta_of = delta_summaries(study, report);
         let cases: Vec<CaseSummary> = study
             .cases
             .iter()
@@ -266,6 +293,7 @@ impl Summary {
                         .trajectory
                         .as_ref()
                         .map(|_| trajectory_path(&c.name)),
+                    delta_time: delta_of.get(&c.name).cloned(),
                     notes: outcome.notes.clone(),
                 }
             })
@@ -415,6 +443,7 @@ impl Summary {
             let _ = writeln!(md, "{}", self.experiment_notes.trim());
         }
         self.shape_table(&mut md);
+        self.delta_table(&mut md);
         let failures: Vec<&CaseSummary> =
             self.cases.iter().filter(|c| c.reason.is_some()).collect();
         if !failures.is_empty() {
@@ -463,6 +492,52 @@ impl Summary {
 }
 
 impl Summary {
+    /// The "Where the cases gain and lose time" section: per compared case,
+    /// the stretches of the lap over which its running time difference to
+    /// the baseline falls and rises most.
+    fn delta_table(&self, md: &mut String) {
+        let rows: Vec<(&CaseSummary, &DeltaSummary)> = self
+            .cases
+            .iter()
+            .filter_map(|c| Some((c, c.delta_time.as_ref()?)))
+            .collect();
+        if rows.is_empty() {
+            return;
+        }
+        let _ = writeln!(md, "\n## Where the cases gain and lose time\n");
+        let _ = writeln!(
+            md,
+            "The running time difference to the baseline, `Δt(s)` (the `Δt` panel of `plots/speed`), and the tenth of the lap over which it falls most and the tenth over which it rises most.\n"
+        );
+        let _ = writeln!(
+            md,
+            "| case | against | Δt at the line [s] | gains most | loses most |"
+        );
+        let _ = writeln!(md, "|---|---|---:|---|---|");
+        // A case that loses on every stretch gains nowhere, and vice versa.
+        let stretch = |s: &Stretch, sign: f64| {
+            if sign * s.delta_s >= 0.0 {
+                "nowhere".to_string()
+            } else {
+                format!(
+                    "{:+.3} s over s = {:.0}-{:.0} m",
+                    s.delta_s, s.from_m, s.to_m
+                )
+            }
+        };
+        for (c, d) in rows {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {:+.3} | {} | {} |",
+                c.name,
+                d.reference,
+                d.at_line_s,
+                stretch(&d.largest_gain, 1.0),
+                stretch(&d.largest_loss, -1.0)
+            );
+        }
+    }
+
     /// The "Lap shape" section: battery use, state of charge and what
     /// limits braking and acceleration, per case (see [`crate::shape`]).
     fn shape_table(&self, md: &mut String) {

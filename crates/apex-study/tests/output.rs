@@ -89,6 +89,30 @@ fn results_have_summaries_trajectories_and_figures() {
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.starts_with("# t\n"), "{md}");
 
+    // Delta-time channels: every compared case but the baseline says where
+    // it gains and loses most against it, over stretches of the same
+    // length, and the channel ends at the lap-time difference.
+    let compared = ["battery-off", "fidelity-pm", "fidelity-st-dq"];
+    for c in &json.cases {
+        match (&c.delta_time, compared.contains(&c.name.as_str())) {
+            (Some(d), true) => {
+                assert_eq!(d.reference, "baseline");
+                let dt = c.delta_s.unwrap();
+                assert!((d.at_line_s - dt).abs() < 1e-9, "{}: {d:?} vs {dt}", c.name);
+                let (g, l) = (d.largest_gain, d.largest_loss);
+                assert!(g.delta_s <= l.delta_s, "{d:?}");
+                assert!(
+                    ((g.to_m - g.from_m) - (l.to_m - l.from_m)).abs() < 1e-9,
+                    "{d:?}"
+                );
+            }
+            (None, false) => {}
+            (d, _) => panic!("{}: {d:?}", c.name),
+        }
+    }
+    assert!(md.contains("## Where the cases gain and lose time"), "{md}");
+    assert!(md.contains("| battery-off | baseline | +"), "{md}");
+
     // One trajectory per case, readable as spec/outputs.md says.
     for c in &study.cases {
         let csv =

@@ -1,8 +1,9 @@
 //! Figures of a run, in the manner of the paper's figures 4-7, as PNG and
 //! SVG.
 //!
-//! - `plots/speed*`: speed and longitudinal acceleration against s, the
-//!   compared cases overlaid (paper figure 5);
+//! - `plots/speed*`: speed, the running time difference to the first case
+//!   (`Delta t(s)`, [`crate::delta`]) and longitudinal acceleration against
+//!   s, the compared cases overlaid (paper figure 5);
 //! - `plots/soc*`: state of charge against s, overlaid;
 //! - `cases/<case>/map`: the path on the track map coloured by speed
 //!   (figure 4); `cases/<case>/power`: engine, battery and motor power
@@ -28,6 +29,7 @@ use std::path::Path;
 
 use apex_ocp::Trajectory;
 
+use crate::delta::delta_time;
 use crate::ensemble::{EnsembleKind, label};
 use crate::execute::RunReport;
 use crate::manifest::number;
@@ -49,19 +51,7 @@ pub fn render_all(study: &Study, report: &RunReport, dir: &Path) -> (Vec<String>
         files: Vec::new(),
         notes: Vec::new(),
     };
-    let compared: Vec<usize> = study
-        .cases
-        .iter()
-        .enumerate()
-        .filter(|(i, c)| {
-            let shown = match c.role {
-                Role::Baseline | Role::Explicit => true,
-                Role::Member(e) => study.ensembles[e].kind == EnsembleKind::Fidelity,
-            };
-            shown && c.duplicate_of.is_none() && report.outcomes[*i].trajectory.is_some()
-        })
-        .map(|(i, _)| i)
-        .collect();
+    let compared = compared_cases(study, report);
 
     // Overlays, one set per track.
     let mut by_track: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
@@ -118,6 +108,24 @@ pub fn render_all(study: &Study, report: &RunReport, dir: &Path) -> (Vec<String>
     }
     out.files.sort();
     (out.files, out.notes)
+}
+
+/// The cases one reads side by side, with a trajectory: the baseline, the
+/// `[[case]]` tables and the members of fidelity ablations (not duplicates).
+pub(crate) fn compared_cases(study: &Study, report: &RunReport) -> Vec<usize> {
+    study
+        .cases
+        .iter()
+        .enumerate()
+        .filter(|(i, c)| {
+            let shown = match c.role {
+                Role::Baseline | Role::Explicit => true,
+                Role::Member(e) => study.ensembles[e].kind == EnsembleKind::Fidelity,
+            };
+            shown && c.duplicate_of.is_none() && report.outcomes[*i].trajectory.is_some()
+        })
+        .map(|(i, _)| i)
+        .collect()
 }
 
 struct Output<'a> {
@@ -193,6 +201,34 @@ fn overlays(out: &mut Output<'_>, _study: &Study, trajs: &[(String, &Trajectory)
                 ))
             })
             .collect();
+        // The running time difference against the first case of the group
+        // (the baseline, on its track); each case keeps its colour.
+        let delta: Vec<Series> = trajs
+            .iter()
+            .enumerate()
+            .skip(1)
+            .filter_map(|(k, (name, t))| {
+                Some(Series::new(
+                    name.clone(),
+                    delta_time(t, trajs[0].1)?,
+                    Mark::Line,
+                    k,
+                ))
+            })
+            .collect();
+        let title = if delta.is_empty() {
+            "Speed and longitudinal acceleration"
+        } else {
+            "Speed, time difference and longitudinal acceleration"
+        };
+        if !delta.is_empty() {
+            panels.push(Panel {
+                x_label: "s [m]".into(),
+                y_label: format!("Δt to {} [s]", trajs[0].0),
+                series: delta,
+                ..Panel::default()
+            });
+        }
         if accel.is_empty() {
             out.notes.push(format!(
                 "{stem}: acceleration panel skipped: no trajectory has the column ax_mps2"
@@ -205,10 +241,7 @@ fn overlays(out: &mut Output<'_>, _study: &Study, trajs: &[(String, &Trajectory)
                 ..Panel::default()
             });
         }
-        out.save(
-            &Panels::new("Speed and longitudinal acceleration", panels),
-            &stem,
-        );
+        out.save(&Panels::new(title, panels), &stem);
     }
 
     let stem = format!("plots/soc{suffix}");
