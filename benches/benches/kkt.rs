@@ -128,8 +128,15 @@ fn describe(name: &str, m: &SymmetricTriplets) {
             candidates.push((format!("Bisection ({which})"), perm));
         }
         for (kind, perm) in candidates {
-            let st = analyse_ordering(m.dim, &m.entries, &perm, Relaxation::default())
-                .expect("analysis");
+            // (the input order of a dumped lap matrix, its rows after all
+            // variables, fills beyond the analysis's limit)
+            let st = match analyse_ordering(m.dim, &m.entries, &perm, Relaxation::default()) {
+                Ok(st) => st,
+                Err(e) => {
+                    eprintln!("{name}: dim {}, {kind}: {e:?}", m.dim);
+                    continue;
+                }
+            };
             eprintln!(
                 "{name}: dim {}, {kind}: nnz(L) {}, stored {}, supernodes {}, \
                  flops {:.3e}, update volume {:.3e}, predicted cost {:.3e}",
@@ -208,7 +215,13 @@ fn describe(name: &str, m: &SymmetricTriplets) {
             ("c400/8", cost(400.0, 8.0)),
             ("c1000/8", cost(1000.0, 8.0)),
         ] {
-            let st = analyse_ordering(m.dim, &m.entries, &perm, relax).expect("analysis");
+            let st = match analyse_ordering(m.dim, &m.entries, &perm, relax) {
+                Ok(st) => st,
+                Err(e) => {
+                    eprintln!("  {oname:8} relax {rname:8}: {e:?}");
+                    continue;
+                }
+            };
             let (mut mf, slot) =
                 Multifrontal::with_order(m.dim, &m.entries, &perm, relax).expect("symbolic");
             load(&mut mf, &slot, m);
