@@ -169,13 +169,13 @@ impl Gather {
             .for_each(|(c, out)| {
                 let v0 = c * CHUNK;
                 let start = &self.start[v0..=v0 + out.len()];
-                let (t0, t1) = (start[0] as usize, start[out.len()] as usize);
-                // The chunk's terms in one pass, each value taking its count.
-                let mut terms = self.coef[t0..t1].iter().zip(&self.src[t0..t1]);
                 let constant = &self.constant[v0..v0 + out.len()];
+                // Each value's terms as two slices of one length (a zip the
+                // compiler turns into one counted loop).
                 for ((v, &acc0), ends) in out.iter_mut().zip(constant).zip(start.windows(2)) {
+                    let (t0, t1) = (ends[0] as usize, ends[1] as usize);
                     let mut acc = acc0;
-                    for (&a, &j) in terms.by_ref().take((ends[1] - ends[0]) as usize) {
+                    for (&a, &j) in self.coef[t0..t1].iter().zip(&self.src[t0..t1]) {
                         acc += a * buffer[j as usize];
                     }
                     *v = acc;
