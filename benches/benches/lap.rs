@@ -41,6 +41,7 @@ fn case(model: ModelChoice, battery: bool, scheme: &str) -> Case {
         scheme: scheme.into(),
         solver: solver_options(),
         homotopy: model.default_homotopy(),
+        strategy: Default::default(),
         warm_start_from: None,
     }
 }

@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod overrides;
+pub mod strategy;
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -30,6 +31,7 @@ use apex_ocp::homotopy::{HomotopyOptions, LapSolution, StageReport};
 use apex_ocp::{HomotopyObserver, Mesh, NamedMultipliers, Samples, Scheme, solve_homotopy};
 
 use crate::overrides::apply_overrides;
+pub use crate::strategy::{EnergyReport, SocEnd, Strategy};
 
 /// A parameter of a solve that is wrong: its path and what was expected.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -72,6 +74,9 @@ pub struct LapSpec {
     pub solver: toml::Table,
     /// Homotopy stages, ending with [`LapSpec::model`].
     pub homotopy: Vec<Stage>,
+    /// Battery ends, budgets and laps ([`Strategy::default`]: the paper's
+    /// charge-sustaining lap).
+    pub strategy: Strategy,
 }
 
 /// Warm-start payload of a finished solve.
@@ -99,8 +104,10 @@ pub struct Prepared {
     pub settings: Settings,
     /// Whether the homotopy starts from the quasi-steady-state lap.
     pub qss: bool,
-    /// The NLP stages.
+    /// The NLP stages (their models with the strategy applied).
     pub stages: Vec<apex_ocp::Stage>,
+    /// The strategy.
+    pub strategy: Strategy,
 }
 
 /// The default car as a TOML table (the base that overrides apply to).
@@ -137,22 +144,51 @@ pub fn settings_from_table(table: &toml::Table) -> Result<Settings, LapError> {
     Ok(settings)
 }
 
-/// The vehicle model of one stage, with the spec's battery choice.
+/// The vehicle model of one stage, with the spec's battery choice and
+/// strategy.
 fn stage_model(
     model: &ModelChoice,
     battery: bool,
     car: &Car,
+    strategy: &Strategy,
 ) -> Result<Arc<dyn VehicleModel>, LapError> {
     let built = model
         .entry()
         .build_with_battery(car, battery)
         .map_err(|e| LapError::invalid("car", e.to_string()))?;
-    Ok(Arc::from(built))
+    Ok(strategy.apply(Arc::from(built), car))
+}
+
+/// The mesh of `laps` repetitions of `track`: `round(L / ds)` equal
+/// intervals per lap, so that every lap line is a node.
+pub fn stint_mesh(track: &apex_track::Track, ds: f64, laps: u32) -> Result<Mesh, String> {
+    let length = track.length();
+    let per_lap = (length / ds).round().max(1.0);
+    let road = |s: f64| {
+        let p = track.at(s.rem_euclid(length));
+        apex_model::RoadPoint {
+            kappa: p.kappa,
+            w_left: p.w_left,
+            w_right: p.w_right,
+        }
+    };
+    let mesh = Mesh::uniform(f64::from(laps) * length, length / per_lap, road)
+        .map_err(|e| e.to_string())?;
+    Ok(mesh.with_frames(|s| {
+        let p = track.at(s.rem_euclid(length));
+        apex_ocp::Frame {
+            x: p.x,
+            y: p.y,
+            heading: p.heading,
+        }
+    }))
 }
 
 /// Builds and checks everything a solve of `spec` needs.
 pub fn prepare(spec: &LapSpec) -> Result<Prepared, LapError> {
     let car = car_from_overrides(&spec.car)?;
+    spec.strategy
+        .check_with_car(&car, spec.battery, "strategy")?;
     let settings = settings_from_table(&spec.solver)?;
     let scheme: Scheme = spec
         .scheme
@@ -179,8 +215,13 @@ pub fn prepare(spec: &LapSpec) -> Result<Prepared, LapError> {
             ),
         ));
     }
-    let mesh = Mesh::from_track(&track, spec.ds_m)
-        .map_err(|e| LapError::invalid("mesh.ds_m", e.to_string()))?;
+    let mesh = if spec.strategy.laps > 1 {
+        stint_mesh(&track, spec.ds_m, spec.strategy.laps)
+            .map_err(|e| LapError::invalid("mesh.ds_m", e))?
+    } else {
+        Mesh::from_track(&track, spec.ds_m)
+            .map_err(|e| LapError::invalid("mesh.ds_m", e.to_string()))?
+    };
     match spec.homotopy.last() {
         Some(Stage::Model(m)) if *m == spec.model => {}
         _ => {
@@ -206,7 +247,7 @@ pub fn prepare(spec: &LapSpec) -> Result<Prepared, LapError> {
             }
             Stage::Model(m) => stages.push(apex_ocp::Stage::new(
                 m.name(),
-                stage_model(m, spec.battery, &car)?,
+                stage_model(m, spec.battery, &car, &spec.strategy)?,
             )),
             Stage::WideSmoothing(m) => {
                 let mut wide = car.clone();
@@ -216,7 +257,10 @@ pub fn prepare(spec: &LapSpec) -> Result<Prepared, LapError> {
                 let refined = spec.homotopy.get(i + 1) == Some(&Stage::Model(m.clone()));
                 stages.push(apex_ocp::Stage {
                     converge: refined,
-                    ..apex_ocp::Stage::new(stage.name(), stage_model(m, spec.battery, &wide)?)
+                    ..apex_ocp::Stage::new(
+                        stage.name(),
+                        stage_model(m, spec.battery, &wide, &spec.strategy)?,
+                    )
                 });
             }
         }
@@ -228,6 +272,7 @@ pub fn prepare(spec: &LapSpec) -> Result<Prepared, LapError> {
         settings,
         qss,
         stages,
+        strategy: spec.strategy.clone(),
     })
 }
 
@@ -373,6 +418,37 @@ impl LapSolver {
                 let stages = warm_stages(&prep.stages).to_vec();
                 (w.samples.clone(), mult, Vec::new(), stages)
             }
+            None if prep.strategy.laps > 1 => {
+                // A stint starts from its single lap laid end to end (the
+                // samples are periodic in the lap length).
+                let single = LapSpec {
+                    strategy: Strategy {
+                        laps: 1,
+                        soc_end: SocEnd::Sustain,
+                        ..prep.strategy.clone()
+                    },
+                    ..spec.clone()
+                };
+                let lap = self.solve(&single, None, None, &mut |_| None)?;
+                if !lap.lap.converged() {
+                    return Err(format!(
+                        "the single lap that starts the stint did not converge ({})",
+                        apex_ocp::homotopy::status_name(lap.lap.solution.status)
+                    ));
+                }
+                notes.push("stint started from its single lap laid end to end".into());
+                let samples = Samples::from_solution(&lap.lap.problem, &lap.lap.solution.x);
+                let prior = lap
+                    .lap
+                    .stages
+                    .into_iter()
+                    .map(|r| StageReport {
+                        name: format!("lap:{}", r.name),
+                        ..r
+                    })
+                    .collect();
+                (samples, None, prior, warm_stages(&prep.stages).to_vec())
+            }
             None if prep.qss => {
                 let (samples, report) = qss_start(&prep)?;
                 (samples, None, vec![report], prep.stages.clone())
@@ -407,6 +483,9 @@ impl LapSolver {
         );
         drop(custom);
         let mut lap = lap.map_err(|e| e.to_string())?;
+        if prep.strategy.laps > 1 {
+            strategy::add_lap_column(&mut lap.trajectory, prep.strategy.laps);
+        }
         // (an empty cache, e.g. of faer's backend, leaves the kept one)
         if let (false, Ok(mut kept)) = (lap.analysis.is_empty(), self.analysis.lock()) {
             *kept = Some(Arc::new(std::mem::take(&mut lap.analysis)));
@@ -435,6 +514,7 @@ mod tests {
             scheme: "hermite-simpson".into(),
             solver: toml::Table::new(),
             homotopy,
+            strategy: Strategy::default(),
         }
     }
 

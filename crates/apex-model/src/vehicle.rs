@@ -49,7 +49,9 @@ pub struct Variable {
     pub upper: f64,
     /// Typical magnitude, used to scale the NLP to order one.
     pub scale: f64,
-    /// Whether the lap's periodicity applies, `v(L) = v(0)`.
+    /// Whether the lap's periodicity applies, `v(L) = v(0)` (for a state;
+    /// the transcription gives a state that is not, other than `t`, an end
+    /// value of its own; controls are always periodic).
     pub periodic: bool,
 }
 
@@ -109,6 +111,15 @@ pub trait VehicleModel: Send + Sync + std::fmt::Debug {
     /// States fixed at `s = 0`, as (state index, value): `t(0) = 0` and,
     /// with a battery, `Q_b(0) = Q_0`.
     fn initial_conditions(&self) -> Vec<(usize, f64)>;
+
+    /// Bounds on states at `s = L`, as (state index, lower, upper), beside
+    /// their simple bounds. Only a state that is not periodic
+    /// ([`Variable::periodic`] false, other than `t`) has an end value of
+    /// its own to bound: the charge at the end of a qualifying lap, an
+    /// energy counter's budget. None by default.
+    fn terminal_bounds(&self) -> Vec<(usize, f64, f64)> {
+        Vec::new()
+    }
 
     /// Overwrites the simple state bounds that depend on the track at this
     /// point (the track limits on `n`). `lower`/`upper` arrive filled with

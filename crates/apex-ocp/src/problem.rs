@@ -73,6 +73,12 @@ pub enum RowKind {
         /// Path-constraint index of the model.
         index: usize,
     },
+    /// With an open end, a periodic state's value at `s = L` equals its
+    /// value at `s = 0` (model state `state`).
+    Periodic {
+        /// Model state index.
+        state: usize,
+    },
 }
 
 /// Multipliers keyed by (is path row, defect group or point, name) for
@@ -384,7 +390,22 @@ impl LapProblem {
                 )));
             }
         }
-        let tables = Tables::build(scheme, &mesh, d.nxv(), d.nu);
+        // States that are not periodic (other than t) need an end of their own.
+        let open_end = states
+            .iter()
+            .enumerate()
+            .any(|(i, v)| i != d.time && !v.periodic);
+        let terminal = model.terminal_bounds();
+        if let Some(&(i, lo, hi)) = terminal
+            .iter()
+            .find(|&&(i, lo, hi)| i >= d.nx || i == d.time || states[i].periodic || lo > hi)
+        {
+            return Err(OcpError::Model(format!(
+                "terminal bound [{lo}, {hi}] on state {i}: only a non-periodic state \
+                 other than t can be bounded at s = L, with lower <= upper"
+            )));
+        }
+        let tables = Tables::build(scheme, &mesh, d.nxv(), d.nu, open_end);
         let gamma = tables.point_weights();
         let n = tables.n_vars;
 
@@ -396,6 +417,7 @@ impl LapProblem {
         let mut x0 = vec![0.0; n];
         let block_s = |block: &Block| match block.kind {
             BlockKind::NodeStates | BlockKind::NodeControls => mesh.s(block.index),
+            BlockKind::EndStates => mesh.length(),
             BlockKind::MidStates | BlockKind::MidControls => {
                 mesh.s(block.index) + 0.5 * mesh.step(block.index)
             }
@@ -417,7 +439,7 @@ impl LapProblem {
         for (b, (block, z)) in tables.blocks.iter().zip(&guesses).enumerate() {
             let s = block_s(block);
             match block.kind {
-                BlockKind::NodeStates | BlockKind::MidStates => {
+                BlockKind::NodeStates | BlockKind::MidStates | BlockKind::EndStates => {
                     for (i, v) in states.iter().enumerate() {
                         lo[i] = v.lower;
                         hi[i] = v.upper;
@@ -427,6 +449,12 @@ impl LapProblem {
                         for &(i, value) in &initial {
                             lo[i] = value;
                             hi[i] = value;
+                        }
+                    }
+                    if block.kind == BlockKind::EndStates {
+                        for &(i, l, h) in &terminal {
+                            lo[i] = lo[i].max(l);
+                            hi[i] = hi[i].min(h);
                         }
                     }
                     for vi in 0..d.nxv() {
@@ -522,6 +550,17 @@ impl LapProblem {
                 }
             }
         }
+        // With an open end, the periodic states' end values are node 0's.
+        if tables.end_block.is_some() {
+            for vi in 0..d.nxv() {
+                let state = d.slot_state(vi);
+                if states[state].periodic {
+                    rows.push(RowKind::Periodic { state });
+                    g_lower.push(0.0);
+                    g_upper.push(0.0);
+                }
+            }
+        }
         // The departure of every midpoint control, in units of the
         // control's half range (its scale where it is unbounded).
         let mut penalty = Vec::with_capacity(tables.departures.len() * d.nu);
@@ -587,6 +626,20 @@ impl LapProblem {
         };
         problem.build_structure();
         Ok(problem)
+    }
+
+    /// The row `x(L) - x(0)` of a periodic state with an open end, as
+    /// (variable, coefficient); both variables have the state's scale.
+    fn periodic_terms(&self, state: usize) -> [(usize, f64); 2] {
+        let vi = self
+            .d
+            .state_slot(state)
+            .expect("periodicity rows exclude the time state");
+        let end = self
+            .tables
+            .end_block
+            .expect("periodicity rows need an open end");
+        [(end + vi, 1.0), (self.tables.blocks[0].offset + vi, -1.0)]
     }
 
     fn zterms(&self, p: usize, c: usize) -> &[(usize, f64)] {
@@ -667,6 +720,7 @@ impl LapProblem {
                     self.tables.defects[defect].points.len() * jac_by_row[state].len()
                 }
                 RowKind::Path { index, .. } => jac_by_row[d.nx + index].len(),
+                RowKind::Periodic { .. } => 0,
             })
             .sum::<usize>()
             * most_terms;
@@ -707,6 +761,11 @@ impl LapProblem {
                                 a / self.path_scale[j],
                             ));
                         }
+                    }
+                }
+                RowKind::Periodic { state } => {
+                    for (var, coef) in self.periodic_terms(state) {
+                        jac_linear.push((rn.entry(r, var), coef));
                     }
                 }
             }
@@ -841,6 +900,17 @@ impl LapProblem {
         self.tables.mid_point.get(k).copied()
     }
 
+    /// The evaluation point at the end of the lap, `s = L`: its own with an
+    /// open end (states that are not periodic), else the one that also
+    /// represents node 0 (or, for controls constant per interval, the last
+    /// interval's right point). Its state variables
+    /// ([`LapProblem::point_variable`]) carry the bounds of
+    /// [`VehicleModel::terminal_bounds`](apex_model::VehicleModel::terminal_bounds)
+    /// and their multipliers.
+    pub fn end_point(&self) -> usize {
+        self.tables.end_point
+    }
+
     /// Quadrature of interval `k`: (point, weight \[m\]).
     pub fn interval_quadrature(&self, k: usize) -> &[(usize, f64)] {
         &self.tables.quadrature[k]
@@ -881,6 +951,7 @@ impl LapProblem {
             .map(|(row, &l)| match *row {
                 RowKind::Defect { defect, state } => ((false, defect, states[state].name), l),
                 RowKind::Path { point, index } => ((true, point, paths[index].name), l),
+                RowKind::Periodic { state } => ((false, usize::MAX, states[state].name), l),
             })
             .collect();
         let bounds = self
@@ -927,6 +998,7 @@ impl LapProblem {
                 let key = match *row {
                     RowKind::Defect { defect, state } => (false, defect, states[state].name),
                     RowKind::Path { point, index } => (true, point, paths[index].name),
+                    RowKind::Periodic { state } => (false, usize::MAX, states[state].name),
                 };
                 rows.get(&key).copied().unwrap_or(0.0)
             })
@@ -1106,6 +1178,11 @@ impl Nlp for LapProblem {
                 RowKind::Path { point, index } => {
                     y[point * d.ny + d.nx + index] / self.path_scale[index]
                 }
+                RowKind::Periodic { state } => self
+                    .periodic_terms(state)
+                    .iter()
+                    .map(|&(v, c)| c * x[v])
+                    .sum(),
             };
         });
         Ok(())

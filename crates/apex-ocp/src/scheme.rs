@@ -20,7 +20,12 @@
 //! `t(L)` is the quadrature of `dt/ds`, computed exactly as the scheme
 //! integrates every other state, and `t(0) = 0` holds by construction.
 //! Periodicity (every other state and every control) is built in: the
-//! interval after the last node ends at node 0.
+//! interval after the last node ends at node 0. A lap with an *open end*
+//! (states that are not periodic, e.g. the battery's charge on a qualifying
+//! lap or an energy counter) has one more state block, the states at
+//! `s = L` ([`BlockKind::EndStates`]), at which the last interval ends
+//! instead; the controls stay periodic, and the problem ties the end block's
+//! periodic states to node 0's.
 //!
 //! Because every defect is a sum of per-point terms, the Lagrangian Hessian
 //! is a sum of per-point blocks: one model Hessian per point and iteration.
@@ -191,6 +196,8 @@ pub(crate) enum BlockKind {
     MidStates,
     /// Controls at an interval midpoint.
     MidControls,
+    /// States at the end of the lap, `s = L` (open end only).
+    EndStates,
 }
 
 /// A variable block: `len` consecutive NLP variables.
@@ -223,6 +230,11 @@ pub(crate) struct Tables {
     /// departure: the midpoint control block, the control blocks of the
     /// interval's two nodes, and the penalty's weight `w h` \[s\].
     pub departures: Vec<Departure>,
+    /// The point at `s = L` (the end block's with an open end, node 0's
+    /// otherwise; for constant controls the last interval's right point).
+    pub end_point: usize,
+    /// Offset of the end state block (open end only).
+    pub end_block: Option<usize>,
 }
 
 /// A penalised departure of an interval's midpoint controls from the mean
@@ -239,8 +251,9 @@ pub(crate) struct Departure {
 
 impl Tables {
     /// Builds the tables; `nx` counts the NLP state variables per block
-    /// (states without `t`), `nu` the controls.
-    pub fn build(scheme: Scheme, mesh: &Mesh, nx: usize, nu: usize) -> Self {
+    /// (states without `t`), `nu` the controls; `open_end` adds the end
+    /// state block (see the module documentation).
+    pub fn build(scheme: Scheme, mesh: &Mesh, nx: usize, nu: usize, open_end: bool) -> Self {
         let n = mesh.intervals();
         let mut blocks = Vec::new();
         let mut offset = 0;
@@ -271,7 +284,14 @@ impl Tables {
                 }
             }
         }
+        let end_block =
+            open_end.then(|| push(BlockKind::EndStates, n, nx, *mesh.road_node(0), &mut blocks));
         let n_vars = offset;
+        // The state block at the end of interval `k`.
+        let x_end = |k: usize| match end_block {
+            Some(e) if k + 1 == n => e,
+            _ => xs[mesh.next(k)],
+        };
 
         let mut points = Vec::new();
         let mut node_point = Vec::with_capacity(n);
@@ -310,25 +330,49 @@ impl Tables {
                 points.push(Point {
                     s: mesh.s(j),
                     road: *mesh.road_node(j),
-                    states: vec![(xs[j], 1.0)],
+                    states: vec![(x_end(k), 1.0)],
                     controls: vec![(u_block, 1.0)],
                     path: false,
                 });
             }
         }
+        // The point at s = L: its own with an open end (the end states with
+        // node 0's controls), else node 0's.
+        let end_point = if scheme == Scheme::ConstantControls {
+            right_point[n - 1]
+        } else if let Some(e) = end_block {
+            points.push(Point {
+                s: mesh.length(),
+                road: *mesh.road_node(0),
+                states: vec![(e, 1.0)],
+                controls: vec![(us[0], 1.0)],
+                path: false,
+            });
+            points.len() - 1
+        } else {
+            node_point[0]
+        };
+        // The point at the end of interval `k`.
+        let p_end = |k: usize| {
+            if k + 1 == n {
+                end_point
+            } else {
+                node_point[mesh.next(k)]
+            }
+        };
 
         let mut defects = Vec::new();
         let mut quadrature = Vec::with_capacity(n);
         let mut interval_rows = Vec::with_capacity(n);
         for k in 0..n {
-            let j = mesh.next(k);
+            let xj = x_end(k);
             let h = mesh.step(k);
-            let (p0, p1) = (node_point[k], node_point[j]);
+            let (p0, p1) = (node_point[k], p_end(k));
             let first = defects.len();
             match scheme {
                 Scheme::Trapezoidal => {
                     defects.push(Defect {
-                        states: vec![(xs[j], 1.0), (xs[k], -1.0)],
+                        states: vec![(xj, 1.0), (xs[k], -1.0)],
                         points: vec![(p0, -0.5 * h), (p1, -0.5 * h)],
                     });
                     quadrature.push(vec![(p0, 0.5 * h), (p1, 0.5 * h)]);
@@ -337,7 +381,7 @@ impl Tables {
                 Scheme::ConstantControls => {
                     let pr = right_point[k];
                     defects.push(Defect {
-                        states: vec![(xs[j], 1.0), (xs[k], -1.0)],
+                        states: vec![(xj, 1.0), (xs[k], -1.0)],
                         points: vec![(p0, -0.5 * h), (pr, -0.5 * h)],
                     });
                     quadrature.push(vec![(p0, 0.5 * h), (pr, 0.5 * h)]);
@@ -349,12 +393,12 @@ impl Tables {
                     let pm = mid_point[k];
                     // x_m = (x_k + x_{k+1})/2 + h/8 (f_k - f_{k+1})
                     defects.push(Defect {
-                        states: vec![(xm[k], 1.0), (xs[k], -0.5), (xs[j], -0.5)],
+                        states: vec![(xm[k], 1.0), (xs[k], -0.5), (xj, -0.5)],
                         points: vec![(p0, -h / 8.0), (p1, h / 8.0)],
                     });
                     // x_{k+1} = x_k + h/6 (f_k + 4 f_m + f_{k+1})
                     defects.push(Defect {
-                        states: vec![(xs[j], 1.0), (xs[k], -1.0)],
+                        states: vec![(xj, 1.0), (xs[k], -1.0)],
                         points: vec![(p0, -h / 6.0), (pm, -4.0 * h / 6.0), (p1, -h / 6.0)],
                     });
                     quadrature.push(vec![(p0, h / 6.0), (pm, 4.0 * h / 6.0), (p1, h / 6.0)]);
@@ -383,6 +427,8 @@ impl Tables {
             interval_rows,
             mid_point,
             departures,
+            end_point,
+            end_block,
         }
     }
 
@@ -419,7 +465,7 @@ mod tests {
             Scheme::HermiteSimpsonPenalised,
             Scheme::ConstantControls,
         ] {
-            let t = Tables::build(scheme, &mesh(), 3, 2);
+            let t = Tables::build(scheme, &mesh(), 3, 2, false);
             let total: f64 = t.point_weights().iter().sum();
             assert!((total - 10.0).abs() < 1e-12, "{scheme}");
         }
@@ -427,13 +473,44 @@ mod tests {
 
     #[test]
     fn layout_sizes() {
-        let t = Tables::build(Scheme::Trapezoidal, &mesh(), 3, 2);
+        let t = Tables::build(Scheme::Trapezoidal, &mesh(), 3, 2, false);
         assert_eq!(t.n_vars, 10 * 5);
         assert_eq!(t.defects.len(), 10);
-        let t = Tables::build(Scheme::HermiteSimpson, &mesh(), 3, 2);
+        let t = Tables::build(Scheme::HermiteSimpson, &mesh(), 3, 2, false);
         assert_eq!(t.n_vars, 10 * 10);
         assert_eq!(t.defects.len(), 20);
         assert_eq!(t.points.len(), 20);
+    }
+
+    #[test]
+    fn an_open_end_adds_the_end_states_and_ends_the_last_interval_there() {
+        for scheme in [
+            Scheme::Trapezoidal,
+            Scheme::HermiteSimpson,
+            Scheme::HermiteSimpsonPenalised,
+            Scheme::ConstantControls,
+        ] {
+            let closed = Tables::build(scheme, &mesh(), 3, 2, false);
+            let t = Tables::build(scheme, &mesh(), 3, 2, true);
+            let end = t.end_block.expect("an end block");
+            assert_eq!(t.n_vars, closed.n_vars + 3, "{scheme}");
+            assert_eq!(t.defects.len(), closed.defects.len(), "{scheme}");
+            let total: f64 = t.point_weights().iter().sum();
+            assert!((total - 10.0).abs() < 1e-12, "{scheme}");
+            // Node 0's states appear in the first interval only, the end
+            // block in the last one only.
+            let uses = |off: usize| {
+                t.defects
+                    .iter()
+                    .filter(|d| d.states.iter().any(|&(o, _)| o == off))
+                    .count()
+            };
+            let per_interval = t.defects.len() / 10;
+            assert_eq!(uses(end), per_interval, "{scheme}");
+            assert_eq!(uses(0), per_interval, "{scheme}");
+            assert_eq!(t.points[t.end_point].states, vec![(end, 1.0)], "{scheme}");
+            assert_eq!(t.points[t.end_point].s, 10.0, "{scheme}");
+        }
     }
 
     #[test]

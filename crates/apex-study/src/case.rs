@@ -49,6 +49,8 @@ pub struct Case {
     pub solver: toml::Table,
     /// Homotopy stages, ending with [`Case::model`].
     pub homotopy: Vec<Stage>,
+    /// Battery ends, energy budgets and laps (the `[strategy]` table).
+    pub strategy: apex_lap::Strategy,
     /// Name of the case whose outcome this one is warm-started from, if any
     /// (informative: the outcome itself is the `warm` argument of
     /// [`CaseRunner::run`]).
@@ -67,6 +69,7 @@ impl Case {
             && self.scheme == other.scheme
             && self.solver == other.solver
             && self.homotopy == other.homotopy
+            && self.strategy == other.strategy
     }
 
     /// `"on"` or `"off"`.
@@ -182,6 +185,9 @@ pub struct CaseOutcome {
     pub shape: Option<crate::shape::LapShape>,
     /// The solution, node by node.
     pub trajectory: Option<Arc<Trajectory>>,
+    /// Lap times, states of charge, energies and budgets (models with an
+    /// engine, converged or not).
+    pub energy: Option<apex_lap::EnergyReport>,
     /// Warm-start data for cases that start from this one.
     pub warm_start: Option<WarmStart>,
     /// Remarks of the runner worth keeping in the summary (e.g. "cold start:
@@ -206,6 +212,7 @@ impl CaseOutcome {
             zigzag: Vec::new(),
             shape: None,
             trajectory: None,
+            energy: None,
             warm_start: None,
             notes: Vec::new(),
         }

@@ -676,6 +676,7 @@ impl CaseRunner for FakeRunner {
             shape: None,
             status,
             trajectory: Some(Arc::new(traj)),
+            energy: None,
             warm_start: Some(Arc::new(FakeWarmStart { speed_scale: scale })),
             notes,
         }
@@ -700,6 +701,7 @@ mod tests {
             homotopy: crate::case::ModelChoice::parse("st-dq")
                 .unwrap()
                 .default_homotopy(),
+            strategy: Default::default(),
             warm_start_from: None,
         }
     }

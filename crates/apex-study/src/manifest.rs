@@ -304,6 +304,7 @@ impl Config {
             scheme: self.scheme.clone(),
             solver: self.solver.clone(),
             homotopy,
+            strategy: Default::default(),
             warm_start_from: None,
         })
     }

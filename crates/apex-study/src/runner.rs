@@ -60,6 +60,7 @@ pub fn lap_spec(case: &Case) -> LapSpec {
         scheme: case.scheme.clone(),
         solver: case.solver.clone(),
         homotopy: case.homotopy.clone(),
+        strategy: case.strategy.clone(),
     }
 }
 
@@ -241,6 +242,14 @@ impl ApexRunner {
             zigzag: lap.trajectory.control_zigzag(),
             shape: crate::shape::LapShape::of(&lap.trajectory, &prep.car, case.battery),
             trajectory: Some(Arc::new(run.lap.trajectory.clone())),
+            energy: apex_lap::EnergyReport::of(
+                &lap.problem,
+                &lap.solution.x,
+                &lap.solution.z_upper,
+                &lap.trajectory,
+                &prep.strategy,
+                &prep.car,
+            ),
             warm_start,
             notes: run.notes.clone(),
         })

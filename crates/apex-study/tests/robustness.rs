@@ -40,6 +40,7 @@ fn solve_model(model: ModelChoice, file: &str, battery: bool, lap_range: (f64, f
         scheme: apex_ocp::Scheme::default().name().into(),
         solver: toml::Table::new(),
         homotopy: model.default_homotopy(),
+        strategy: Default::default(),
         warm_start_from: None,
     };
     let out = ApexRunner::new().run(&case, None);

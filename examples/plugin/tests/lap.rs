@@ -16,6 +16,7 @@ fn lap(model: &str, car: toml::Table) -> f64 {
         ds_m: 10.0,
         scheme: "trapezoidal".into(),
         solver: toml::Table::new(),
+        strategy: Default::default(),
     };
     let run = LapSolver::new()
         .solve(&spec, None, None, &mut |_| None)

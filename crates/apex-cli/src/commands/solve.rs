@@ -51,6 +51,57 @@ pub struct SolveArgs {
     /// Write `trajectory.csv` into this directory.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Laps solved as one problem (a stint: the track repeated, the state
+    /// of charge carried over, the car periodic over the stint).
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
+    laps: i64,
+    /// State of charge at the start, a fraction of Q_max (default: the
+    /// car's battery.soc_initial).
+    #[arg(long, allow_negative_numbers = true)]
+    soc_start: Option<f64>,
+    /// State of charge at the end: a fraction of Q_max, or `free` (inside
+    /// the window; a qualifying lap). Default: back to the start.
+    #[arg(long, allow_negative_numbers = true)]
+    soc_end: Option<String>,
+    /// Budget of engine energy per lap [MJ] (fuel energy with
+    /// --engine-efficiency).
+    #[arg(long, allow_negative_numbers = true)]
+    engine_energy_per_lap_mj: Option<f64>,
+    /// Budget of battery energy deployed per lap [MJ].
+    #[arg(long, allow_negative_numbers = true)]
+    deploy_per_lap_mj: Option<f64>,
+    /// Engine thermal efficiency, to state engine energies and budgets as
+    /// fuel energy.
+    #[arg(long, allow_negative_numbers = true)]
+    engine_efficiency: Option<f64>,
+}
+
+/// The strategy of the options, each value checked with its flag's name.
+fn strategy(args: &SolveArgs) -> anyhow::Result<apex_lap::Strategy> {
+    let laps = u32::try_from(args.laps)
+        .ok()
+        .filter(|&n| n >= 1)
+        .with_context(|| format!("--laps {}: a run has at least 1 lap", args.laps))?;
+    let soc_end = match args.soc_end.as_deref() {
+        None => apex_lap::SocEnd::Sustain,
+        Some("free") => apex_lap::SocEnd::Free,
+        Some(v) => apex_lap::SocEnd::Given(v.parse().map_err(|_| {
+            anyhow::anyhow!("--soc-end {v}: expected a fraction of Q_max or `free`")
+        })?),
+    };
+    let s = apex_lap::Strategy {
+        laps,
+        soc_start: args.soc_start,
+        soc_end,
+        engine_energy_per_lap_mj: args.engine_energy_per_lap_mj,
+        deploy_per_lap_mj: args.deploy_per_lap_mj,
+        engine_efficiency: args.engine_efficiency,
+    };
+    s.check("strategy").map_err(|e| {
+        let flag = e.field.trim_start_matches("strategy.").replace('_', "-");
+        anyhow::anyhow!("--{flag}: {}", e.message)
+    })?;
+    Ok(s)
 }
 
 /// The registry's models as clap's accepted values, with their descriptions.
@@ -103,12 +154,13 @@ fn build_case(args: &SolveArgs) -> anyhow::Result<Case> {
             None => toml::Table::new(),
         },
         homotopy,
+        strategy: strategy(args)?,
         warm_start_from: None,
     })
 }
 
 fn summary_json(case: &Case, o: &CaseOutcome) -> serde_json::Value {
-    json!({
+    let mut out = json!({
         "track": case.track.display().to_string(),
         "model": case.model.name(),
         "battery": case.battery_name(),
@@ -126,7 +178,13 @@ fn summary_json(case: &Case, o: &CaseOutcome) -> serde_json::Value {
         "max_violation": o.max_violation,
         "stages": o.stages,
         "control_zigzag": o.zigzag.iter().map(|(k, v)| json!({"control": k, "zigzag": v})).collect::<Vec<_>>(),
-    })
+    });
+    if let (Some(e), Some(map)) = (&o.energy, out.as_object_mut()) {
+        if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(e) {
+            map.extend(fields);
+        }
+    }
+    out
 }
 
 /// Rejects output paths that could not be written, before the solve rather
@@ -202,6 +260,9 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     if let Some(v) = outcome.max_violation {
         println!("  max constraint violation {v:.2e}");
     }
+    if let Some(e) = &outcome.energy {
+        print_energy(e);
+    }
 
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&summary_json(&case, &outcome))?;
@@ -238,5 +299,29 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
             );
             Ok(ExitCode::from(1))
         }
+    }
+}
+
+/// The energy lines of a solve with an engine.
+fn print_energy(e: &apex_lap::EnergyReport) {
+    if e.lap_times_s.len() > 1 {
+        let laps: Vec<String> = e.lap_times_s.iter().map(|t| format!("{t:.3}")).collect();
+        println!("  lap times [s]: {}", laps.join(", "));
+    }
+    if let (Some(a), Some(b)) = (e.soc_start, e.soc_end) {
+        println!("  state of charge {a:.4} -> {b:.4}");
+    }
+    let mj = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
+    println!(
+        "  energy per lap [MJ]: engine {:.3}, deployed {}, recovered {}",
+        e.engine_energy_mj,
+        mj(e.deploy_energy_mj),
+        mj(e.recovered_energy_mj)
+    );
+    for b in &e.budgets {
+        println!(
+            "  budget {}: {:.3} of {:.3} MJ, price {:.4} s/MJ",
+            b.name, b.use_mj, b.limit_mj, b.price_s_per_mj
+        );
     }
 }
