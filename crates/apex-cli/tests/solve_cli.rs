@@ -159,3 +159,91 @@ fn a_negative_mesh_step_is_named() {
     let e = text(&o.stderr);
     assert!(e.contains("mesh.ds_m") && e.contains("got -1"), "{e}");
 }
+
+#[test]
+fn impossible_strategies_exit_2_naming_the_flag() {
+    for (flags, named) in [
+        (vec!["--soc-start", "0.95"], "--soc-start"),
+        (vec!["--soc-start", "1.5"], "--soc-start"),
+        (vec!["--soc-end", "0.1"], "--soc-end"),
+        (vec!["--soc-end", "empty"], "--soc-end"),
+        (
+            vec!["--engine-energy-per-lap-mj", "0"],
+            "--engine-energy-per-lap-mj",
+        ),
+        (vec!["--deploy-per-lap-mj", "-2"], "--deploy-per-lap-mj"),
+        (vec!["--laps", "0"], "--laps"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_apex"))
+            .args(["solve", "--track", "tracks/handling.toml", "--ds", "20"])
+            .args(&flags)
+            .current_dir(workspace())
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{flags:?}");
+        let e = text(&o.stderr);
+        assert!(
+            e.contains(named) || e.contains(&named[2..].replace('-', "_")),
+            "{flags:?}: {e}"
+        );
+        assert!(text(&o.stdout).is_empty(), "{flags:?} solved nothing");
+    }
+}
+
+#[test]
+fn a_stint_with_a_budget_reports_its_laps_charge_and_price() {
+    let dir = scratch("stint");
+    let json = dir.join("solve.json");
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_apex"))
+        .args([
+            "solve",
+            "--track",
+            "tracks/handling.toml",
+            "--ds",
+            "20",
+            "--scheme",
+            "trapezoidal",
+            "--laps",
+            "2",
+            "--soc-end",
+            "free",
+            "--engine-energy-per-lap-mj",
+            "8",
+            "--json",
+            json.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .current_dir(workspace())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let laps = v["lap_times_s"].as_array().unwrap();
+    assert_eq!(laps.len(), 2);
+    let total: f64 = laps.iter().map(|t| t.as_f64().unwrap()).sum();
+    assert!((total - v["lap_time_s"].as_f64().unwrap()).abs() < 1e-9);
+    let (s0, s1) = (
+        v["soc_start"].as_f64().unwrap(),
+        v["soc_end"].as_f64().unwrap(),
+    );
+    assert!((s0 - 0.5).abs() < 1e-12 && s1 < s0, "{s0} -> {s1}");
+    for key in [
+        "engine_energy_mj",
+        "deploy_energy_mj",
+        "recovered_energy_mj",
+    ] {
+        assert!(v[key].is_number(), "{key}");
+    }
+    let b = &v["budgets"][0];
+    assert_eq!(b["name"], "engine-energy-per-lap");
+    assert_eq!(b["limit_mj"], 8.0);
+    assert!((b["use_mj"].as_f64().unwrap() - 8.0).abs() < 1e-6, "{b}");
+    assert!(b["price_s_per_mj"].as_f64().unwrap() > 0.0, "{b}");
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header = csv.lines().find(|l| !l.starts_with('#')).unwrap();
+    assert!(header.split(',').any(|c| c == "lap"), "{header}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

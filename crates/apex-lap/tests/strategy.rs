@@ -68,7 +68,9 @@ fn a_two_lap_charge_sustaining_stint_takes_twice_the_lap() {
     let s = traj.column("s_m").unwrap();
     assert_eq!(laps.first(), Some(&1.0));
     assert_eq!(laps.last(), Some(&2.0));
-    assert!(s.last().unwrap() > &(0.9 * traj.length) && traj.length > 1.9 * one.lap.trajectory.length);
+    assert!(
+        s.last().unwrap() > &(0.9 * traj.length) && traj.length > 1.9 * one.lap.trajectory.length
+    );
     assert_eq!(report.soc_start, report.soc_end);
 }
 
@@ -117,7 +119,10 @@ fn a_biting_engine_budget_is_met_with_equality_at_its_price() {
     assert!(price > 0.5, "{price}");
     assert!((price - fd).abs() < 0.02 * fd, "price {price} against {fd}");
     let fd_lap = (lo.lap.trajectory.lap_time - hi.lap.trajectory.lap_time) / (2.0 * delta);
-    assert!((price - fd_lap).abs() < 0.02 * fd_lap, "price {price} against lap {fd_lap}");
+    assert!(
+        (price - fd_lap).abs() < 0.02 * fd_lap,
+        "price {price} against lap {fd_lap}"
+    );
 }
 
 /// `int v dt` over the nodes by the trapezoidal scheme's quadrature
@@ -130,7 +135,11 @@ fn node_integral(traj: &apex_ocp::Trajectory, name: &str, end: f64) -> f64 {
     (0..n)
         .map(|k| {
             let j = (k + 1) % n;
-            let h = if k + 1 < n { s[k + 1] - s[k] } else { traj.length - s[k] };
+            let h = if k + 1 < n {
+                s[k + 1] - s[k]
+            } else {
+                traj.length - s[k]
+            };
             let right = if k + 1 < n { v[j] * tp[j] } else { end };
             0.5 * h * (v[k] * tp[k] + right)
         })
@@ -157,14 +166,21 @@ fn the_energy_bookkeeping_closes() {
     let (_, road) = lap.problem.point_location(lap.problem.end_point());
     model.derived(&z_end, &road, &mut derived);
     let at_end = |name: &str| {
-        let i = model.derived_names().iter().position(|n| *n == name).unwrap();
+        let i = model
+            .derived_names()
+            .iter()
+            .position(|n| *n == name)
+            .unwrap();
         derived[i]
     };
     let tp_end = at_end("t_prime_spm");
 
     // Engine: the report, the counter state and the nodes' quadrature.
     let engine = node_integral(traj, "P_e_W", at_end("P_e_W") * tp_end) * 1e-6;
-    assert!((report.engine_energy_mj - engine).abs() < 1e-9 * engine, "{engine}");
+    assert!(
+        (report.engine_energy_mj - engine).abs() < 1e-9 * engine,
+        "{engine}"
+    );
     let budget = &report.budgets[0];
     assert!((budget.use_mj - engine).abs() < 1e-8 * engine, "{budget:?}");
     assert!(budget.price_s_per_mj.abs() < 1e-6, "a slack budget is free");
@@ -175,12 +191,30 @@ fn the_energy_bookkeeping_closes() {
     let dq = (report.soc_end.unwrap() - report.soc_start.unwrap()) * cap;
     let current = node_integral(traj, "i_b_A", at_end("i_b_A") * tp_end);
     assert!(dq < -100.0, "the qualifying lap spends charge: {dq}");
-    assert!((dq + current).abs() < 1e-6 * current.abs(), "{dq} against {current}");
+    assert!(
+        (dq + current).abs() < 1e-6 * current.abs(),
+        "{dq} against {current}"
+    );
 
     // Deployed minus recovered is the net DC-link energy of the battery.
-    let net = node_integral(traj, "P_b_W", z_end[model.states().iter().position(|v| v.name == "P_b_W").unwrap()] * tp_end) * 1e-6;
-    let (d, r) = (report.deploy_energy_mj.unwrap(), report.recovered_energy_mj.unwrap());
-    assert!((d - r - net).abs() < 1e-9 + 1e-9 * net.abs(), "{d} - {r} against {net}");
+    let net = node_integral(
+        traj,
+        "P_b_W",
+        z_end[model
+            .states()
+            .iter()
+            .position(|v| v.name == "P_b_W")
+            .unwrap()]
+            * tp_end,
+    ) * 1e-6;
+    let (d, r) = (
+        report.deploy_energy_mj.unwrap(),
+        report.recovered_energy_mj.unwrap(),
+    );
+    assert!(
+        (d - r - net).abs() < 1e-9 + 1e-9 * net.abs(),
+        "{d} - {r} against {net}"
+    );
 }
 
 #[test]
@@ -200,7 +234,10 @@ fn impossible_strategies_name_their_field() {
         }),
         "strategy.soc_end"
     );
-    assert_eq!(field(engine_budget(0.0)), "strategy.engine_energy_per_lap_mj");
+    assert_eq!(
+        field(engine_budget(0.0)),
+        "strategy.engine_energy_per_lap_mj"
+    );
     assert_eq!(
         field(Strategy {
             deploy_per_lap_mj: Some(-1.0),

@@ -327,8 +327,9 @@ impl Tables {
             for (k, &u_block) in us.iter().enumerate() {
                 let j = mesh.next(k);
                 right_point.push(points.len());
+                let open_last = k + 1 == n && end_block.is_some();
                 points.push(Point {
-                    s: mesh.s(j),
+                    s: if open_last { mesh.length() } else { mesh.s(j) },
                     road: *mesh.road_node(j),
                     states: vec![(x_end(k), 1.0)],
                     controls: vec![(u_block, 1.0)],

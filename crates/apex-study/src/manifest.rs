@@ -17,7 +17,11 @@ use apex_lap::overrides::{flatten, set_path, split_path};
 
 /// The paths of the fixed sections, for messages.
 pub(crate) const KNOWN_PATHS: &str = "track.path, mesh.ds_m, mesh.scheme, model.name, \
-     model.battery, model.homotopy, solver.<option> or car.<component>.<parameter>";
+     model.battery, model.homotopy, strategy.<field>, solver.<option> or car.<component>.<parameter>";
+
+/// The fields of `[strategy]` (apex_lap::Strategy).
+const STRATEGY_FIELDS: &str = "laps, soc_start, soc_end, engine_energy_per_lap_mj, \
+     deploy_per_lap_mj, engine_efficiency";
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -30,6 +34,8 @@ pub(crate) struct RawManifest {
     pub solver: Table,
     #[serde(default)]
     pub car: Table,
+    #[serde(default)]
+    pub strategy: Table,
     #[serde(default)]
     pub case: Vec<RawCase>,
     #[serde(default)]
@@ -104,6 +110,8 @@ pub(crate) struct RawCase {
     pub solver: Option<Table>,
     #[serde(default)]
     pub car: Option<Table>,
+    #[serde(default)]
+    pub strategy: Option<Table>,
 }
 
 impl RawCase {
@@ -117,6 +125,7 @@ impl RawCase {
             ("model", &self.model),
             ("solver", &self.solver),
             ("car", &self.car),
+            ("strategy", &self.strategy),
         ] {
             if let Some(t) = table {
                 for (path, value) in flatten(t) {
@@ -145,6 +154,7 @@ pub(crate) struct Config {
     pub homotopy: Option<Vec<Stage>>,
     pub solver: Table,
     pub car: Table,
+    pub strategy: apex_lap::Strategy,
 }
 
 impl Config {
@@ -160,6 +170,7 @@ impl Config {
             homotopy: None,
             solver: Table::new(),
             car: Table::new(),
+            strategy: apex_lap::Strategy::default(),
         }
     }
 
@@ -253,12 +264,54 @@ impl Config {
                     set_path(table, rest, value.clone())?;
                 }
             }
+            ["strategy", field] => self.set_strategy(field, value)?,
             _ => {
                 return Err(format!(
                     "unknown parameter path `{path}`, expected {KNOWN_PATHS}"
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// Sets one field of `[strategy]`, checked as `apex solve` checks its flag.
+    fn set_strategy(&mut self, field: &str, value: &Value) -> Result<(), String> {
+        let mut s = self.strategy.clone();
+        let energy = |v: &Value| number(v).ok_or_else(|| expected("an energy in MJ", v));
+        match field {
+            "laps" => {
+                s.laps = value
+                    .as_integer()
+                    .and_then(|n| u32::try_from(n).ok())
+                    .ok_or_else(|| expected("a number of laps >= 1", value))?;
+            }
+            "soc_start" => {
+                s.soc_start =
+                    Some(number(value).ok_or_else(|| expected("a fraction of Q_max", value))?);
+            }
+            "soc_end" => {
+                s.soc_end = match value {
+                    Value::String(v) if v == "free" => apex_lap::SocEnd::Free,
+                    Value::String(v) if v == "sustain" => apex_lap::SocEnd::Sustain,
+                    v => apex_lap::SocEnd::Given(number(v).ok_or_else(|| {
+                        expected("a fraction of Q_max, \"free\" or \"sustain\"", v)
+                    })?),
+                };
+            }
+            "engine_energy_per_lap_mj" => s.engine_energy_per_lap_mj = Some(energy(value)?),
+            "deploy_per_lap_mj" => s.deploy_per_lap_mj = Some(energy(value)?),
+            "engine_efficiency" => {
+                s.engine_efficiency =
+                    Some(number(value).ok_or_else(|| expected("an efficiency", value))?);
+            }
+            other => {
+                return Err(format!(
+                    "unknown strategy field `{other}`, expected one of {STRATEGY_FIELDS}"
+                ));
+            }
+        }
+        s.check("strategy").map_err(|e| e.message)?;
+        self.strategy = s;
         Ok(())
     }
 
@@ -304,7 +357,7 @@ impl Config {
             scheme: self.scheme.clone(),
             solver: self.solver.clone(),
             homotopy,
-            strategy: Default::default(),
+            strategy: self.strategy.clone(),
             warm_start_from: None,
         })
     }

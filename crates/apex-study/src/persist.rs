@@ -237,6 +237,10 @@ pub struct CaseRecord {
     pub zigzag: Vec<(String, F64)>,
     /// Lap shape.
     pub shape: Option<ShapeRecord>,
+    /// Lap times, states of charge, energies and budgets (models with an
+    /// engine).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy: Option<apex_lap::EnergyReport>,
     /// Runner's remarks.
     pub notes: Vec<String>,
     /// The trajectory file, if the case has one.
@@ -368,6 +372,7 @@ impl CaseRecord {
                 accelerating_power_limited: f(s.accelerating_power_limited),
                 accelerating_adherence_limited: f(s.accelerating_adherence_limited),
             }),
+            energy: outcome.energy.clone(),
             notes: outcome.notes.clone(),
             trajectory: outcome.trajectory.as_ref().map(|t| TrajectoryRecord {
                 file: trajectory_path(name),
@@ -416,6 +421,7 @@ impl CaseRecord {
             accelerating_power_limited: s.accelerating_power_limited.0,
             accelerating_adherence_limited: s.accelerating_adherence_limited.0,
         });
+        o.energy = self.energy.clone();
         o.notes = self.notes.clone();
         o
     }
@@ -546,6 +552,9 @@ pub fn resolve(study: &Study) -> Resolved {
             ];
             flatten_table("solver", &c.solver, &mut fields);
             flatten_table("car", &c.car, &mut fields);
+            if !c.strategy.is_default() {
+                fields.push(format!("strategy = {:?}", c.strategy));
+            }
             for (path, value) in &p.parameters {
                 fields.push(format!("parameter {path} = {value}"));
             }

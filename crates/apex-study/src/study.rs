@@ -264,7 +264,11 @@ impl Builder {
                 top.push((p.into(), v.clone()));
             }
         }
-        for (section, table) in [("solver", &raw.solver), ("car", &raw.car)] {
+        for (section, table) in [
+            ("solver", &raw.solver),
+            ("car", &raw.car),
+            ("strategy", &raw.strategy),
+        ] {
             for (p, v) in flatten(table) {
                 top.push((format!("{section}.{}", p.join(".")), v));
             }

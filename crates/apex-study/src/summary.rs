@@ -147,6 +147,12 @@ pub struct CaseSummary {
     /// How the lap uses the car (see [`crate::shape`]).
     #[serde(default)]
     pub shape: Option<crate::shape::LapShape>,
+    /// The case's strategy, unless it is the default lap.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strategy: Option<apex_lap::Strategy>,
+    /// Lap times, states of charge, energies and budgets.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy: Option<apex_lap::EnergyReport>,
     /// The trajectory file, relative to the result directory.
     pub trajectory: Option<String>,
     /// Remarks of the runner.
@@ -262,6 +268,8 @@ impl Summary {
                         })
                         .collect(),
                     shape: outcome.shape.clone(),
+                    strategy: (!c.strategy.is_default()).then(|| c.strategy.clone()),
+                    energy: outcome.energy.clone(),
                     trajectory: outcome
                         .trajectory
                         .as_ref()
@@ -415,6 +423,7 @@ impl Summary {
             let _ = writeln!(md, "{}", self.experiment_notes.trim());
         }
         self.shape_table(&mut md);
+        self.energy_table(&mut md);
         let failures: Vec<&CaseSummary> =
             self.cases.iter().filter(|c| c.reason.is_some()).collect();
         if !failures.is_empty() {
@@ -463,6 +472,58 @@ impl Summary {
 }
 
 impl Summary {
+    /// The "Energy strategy" section, when a case has a strategy: lap
+    /// times, state of charge, energies per lap and budgets.
+    fn energy_table(&self, md: &mut String) {
+        if self.cases.iter().all(|c| c.strategy.is_none()) {
+            return;
+        }
+        let _ = writeln!(md, "\n## Energy strategy\n");
+        let _ = writeln!(
+            md,
+            "Energies per lap (averaged over a stint): engine output (fuel with an engine efficiency), battery deployed and recovered (DC-link side). A budget's price is the seconds per lap one more MJ per lap would save.\n"
+        );
+        let _ = writeln!(
+            md,
+            "| case | laps | lap times [s] | SoC start → end | engine [MJ] | deployed [MJ] | recovered [MJ] | budgets (use / limit MJ, price s/MJ) |"
+        );
+        let _ = writeln!(md, "|---|---:|---|---|---:|---:|---:|---|");
+        for c in self.cases.iter().filter(|c| c.duplicate_of.is_none()) {
+            let Some(e) = &c.energy else { continue };
+            let laps: Vec<String> = e.lap_times_s.iter().map(|t| format!("{t:.3}")).collect();
+            let soc = match (e.soc_start, e.soc_end) {
+                (Some(a), Some(b)) => format!("{a:.4} → {b:.4}"),
+                _ => "—".into(),
+            };
+            let budgets: Vec<String> = e
+                .budgets
+                .iter()
+                .map(|b| {
+                    format!(
+                        "{}: {:.3} / {:.3}, {:.4}",
+                        b.name, b.use_mj, b.limit_mj, b.price_s_per_mj
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {:.3} | {} | {} | {} |",
+                c.name,
+                e.lap_times_s.len(),
+                laps.join(", "),
+                soc,
+                e.engine_energy_mj,
+                opt(e.deploy_energy_mj, 3),
+                opt(e.recovered_energy_mj, 3),
+                if budgets.is_empty() {
+                    "—".to_string()
+                } else {
+                    budgets.join("; ")
+                },
+            );
+        }
+    }
+
     /// The "Lap shape" section: battery use, state of charge and what
     /// limits braking and acceleration, per case (see [`crate::shape`]).
     fn shape_table(&self, md: &mut String) {

@@ -47,7 +47,7 @@ pub struct Strategy {
     /// [`Strategy::engine_efficiency`] when given: a fuel budget).
     pub engine_energy_per_lap_mj: Option<f64>,
     /// Budget of battery energy deployed per lap, `int max(P_b, 0) dt`
-    /// (DC-link side, smoothed over the car's `smoothing_w`) \[MJ\].
+    /// (DC-link side, smoothed over [`DEPLOY_SMOOTHING_SHARE`] of the car's `smoothing_w`) \[MJ\].
     pub deploy_per_lap_mj: Option<f64>,
     /// Engine thermal efficiency, to state the engine budget and energy as
     /// fuel energy (`None`: engine output energy).
@@ -206,7 +206,7 @@ impl Strategy {
             counters.push(Counter {
                 name: "E_deploy_MJ",
                 state,
-                power: deploy_power_mw(car.numerics.smoothing_w),
+                power: deploy_power_mw(car.numerics.smoothing_w * DEPLOY_SMOOTHING_SHARE),
                 limit_mj: limit * laps,
             });
         }
@@ -216,6 +216,12 @@ impl Strategy {
         Arc::new(StrategyModel::new(model, charge, counters))
     }
 }
+
+/// Width of the smoothed `max(P_b, 0)` of the deploy counter as a share of
+/// the car's `smoothing_w` (100 W of the spec's 500 W; it counts at most
+/// half of that too much, at idle). A share, so that the wide homotopy
+/// stage gets a wide counter too.
+pub const DEPLOY_SMOOTHING_SHARE: f64 = 0.2;
 
 /// The engine's power \[MW\] from the generator's `P_g` (its fuel power with
 /// a thermal efficiency), with derivatives.
