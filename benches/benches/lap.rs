@@ -116,6 +116,28 @@ fn laps(c: &mut Criterion) {
     group.finish();
 }
 
+/// A 3-lap stint from a full battery (SoC 0.9, free end) against the
+/// single charge-sustaining lap, ST-DQ on Mugello at 5 m, trapezoidal: the
+/// stint's time includes the single lap it starts from (laid end to end).
+fn stint(c: &mut Criterion) {
+    let mut group = c.benchmark_group("mugello_ds5_stint");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(60));
+    let lap = case(ModelChoice::parse("st-dq").unwrap(), true, "trapezoidal");
+    let mut three = lap.clone();
+    three.name = "stint-3".into();
+    three.strategy = apex_lap::Strategy {
+        laps: 3,
+        soc_start: Some(0.9),
+        soc_end: apex_lap::SocEnd::Free,
+        ..Default::default()
+    };
+    group.bench_function("st-dq-lap/trapezoidal", |b| b.iter(|| solve(&lap)));
+    group.bench_function("st-dq-stint-3/trapezoidal", |b| b.iter(|| solve(&three)));
+    group.finish();
+}
+
 /// The problem of one stage on Mugello at ds = 5 m, from the
 /// quasi-steady-state lap (as the homotopy's first stage starts).
 fn mugello_problem(model: &str) -> (Mesh, Samples, Arc<dyn VehicleModel>) {
@@ -205,6 +227,6 @@ criterion_group! {
     name = benches;
     // no plots: the plotting backend finds no font on this machine
     config = Criterion::default().without_plots();
-    targets = nlp_calls, laps
+    targets = nlp_calls, laps, stint
 }
 criterion_main!(benches);

@@ -343,6 +343,20 @@ pub struct LapRun {
 }
 
 impl LapRun {
+    /// Lap times, states of charge, energies per lap and every budget's
+    /// use and price (its multiplier, `-dT/dE`), for models with an engine.
+    pub fn energy(&self) -> Option<EnergyReport> {
+        let lap = &self.lap;
+        EnergyReport::of(
+            &lap.problem,
+            &lap.solution.x,
+            &lap.solution.z_upper,
+            &lap.trajectory,
+            &self.prepared.strategy,
+            &self.prepared.car,
+        )
+    }
+
     /// The warm start other solves can take from this one (converged only).
     pub fn warm_start(&self) -> Option<LapWarmStart> {
         let lap = &self.lap;

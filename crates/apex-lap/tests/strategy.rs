@@ -25,16 +25,7 @@ fn solve(strategy: Strategy) -> (LapRun, EnergyReport) {
         .solve(&spec(strategy.clone()), None, None, &mut |_| None)
         .expect("the solve runs");
     assert!(run.lap.converged(), "{strategy:?} converges");
-    let lap = &run.lap;
-    let report = EnergyReport::of(
-        &lap.problem,
-        &lap.solution.x,
-        &lap.solution.z_upper,
-        &lap.trajectory,
-        &strategy,
-        &run.prepared.car,
-    )
-    .expect("st-dq has an engine");
+    let report = run.energy().expect("st-dq has an engine");
     (run, report)
 }
 

@@ -467,6 +467,32 @@ mod tests {
     }
 
     #[test]
+    fn strategy_fields_are_checked_as_the_cli_checks_them() {
+        let mut c = cfg();
+        let d = dir();
+        c.set("strategy.laps", &Value::Integer(3), &d).unwrap();
+        c.set("strategy.soc_end", &Value::from("free"), &d).unwrap();
+        c.set("strategy.soc_start", &Value::Float(0.9), &d).unwrap();
+        c.set("strategy.engine_energy_per_lap_mj", &Value::Integer(10), &d)
+            .unwrap();
+        let case = c.finish("a").unwrap();
+        assert_eq!(case.strategy.laps, 3);
+        assert_eq!(case.strategy.soc_end, apex_lap::SocEnd::Free);
+        assert_eq!(case.strategy.engine_energy_per_lap_mj, Some(10.0));
+        for (path, value, says) in [
+            ("strategy.laps", Value::Integer(0), "at least 1 lap"),
+            ("strategy.soc_start", Value::Float(1.5), "fraction of Q_max"),
+            ("strategy.soc_end", Value::from("empty"), "\"free\""),
+            ("strategy.deploy_per_lap_mj", Value::Float(0.0), "positive energy"),
+            ("strategy.budget", Value::Float(1.0), "unknown strategy field"),
+        ] {
+            let e = c.set(path, &value, &d).unwrap_err();
+            assert!(e.contains(says), "{path}: {e}");
+        }
+        assert_eq!(c.strategy.laps, 3, "a rejected value changes nothing");
+    }
+
+    #[test]
     fn names_are_directory_safe() {
         assert!(check_name("battery-off").is_ok());
         assert!(check_name("ds=2.5").is_ok());

@@ -242,14 +242,7 @@ impl ApexRunner {
             zigzag: lap.trajectory.control_zigzag(),
             shape: crate::shape::LapShape::of(&lap.trajectory, &prep.car, case.battery),
             trajectory: Some(Arc::new(run.lap.trajectory.clone())),
-            energy: apex_lap::EnergyReport::of(
-                &lap.problem,
-                &lap.solution.x,
-                &lap.solution.z_upper,
-                &lap.trajectory,
-                &prep.strategy,
-                &prep.car,
-            ),
+            energy: run.energy(),
             warm_start,
             notes: run.notes.clone(),
         })

@@ -11,7 +11,10 @@
 //! - `plots/<ensemble>-<parameter>`: lap time against each swept or sampled
 //!   parameter; `plots/<ensemble>-mesh`: lap time and solve time against
 //!   the mesh step; `plots/<ensemble>-histogram`: lap times of a Monte
-//!   Carlo ensemble.
+//!   Carlo ensemble;
+//! - `plots/lap-times`: lap time per lap of the stints;
+//!   `plots/<ensemble>-pareto-<budget>`: lap time against the energy per
+//!   lap under a swept budget, the budget's price as the front's slope.
 //!
 //! The compared cases are the baseline, the `[[case]]` tables and the
 //! members of fidelity ablations (the cases one reads side by side); speed
@@ -21,6 +24,7 @@
 
 mod map;
 mod panels;
+mod strategy;
 mod style;
 
 use std::collections::BTreeMap;
@@ -115,7 +119,9 @@ pub fn render_all(study: &Study, report: &RunReport, dir: &Path) -> (Vec<String>
     }
     for e in 0..study.ensembles.len() {
         ensemble_figures(&mut out, study, report, e);
+        strategy::pareto(&mut out, study, report, e);
     }
+    strategy::lap_times(&mut out, study, report);
     out.files.sort();
     (out.files, out.notes)
 }
