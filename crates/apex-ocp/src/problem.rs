@@ -905,7 +905,7 @@ impl LapProblem {
     /// represents node 0 (or, for controls constant per interval, the last
     /// interval's right point). Its state variables
     /// ([`LapProblem::point_variable`]) carry the bounds of
-    /// [`VehicleModel::terminal_bounds`](apex_model::VehicleModel::terminal_bounds)
+    /// [`VehicleModel::terminal_bounds`]
     /// and their multipliers.
     pub fn end_point(&self) -> usize {
         self.tables.end_point

@@ -23,7 +23,7 @@
 //! interval after the last node ends at node 0. A lap with an *open end*
 //! (states that are not periodic, e.g. the battery's charge on a qualifying
 //! lap or an energy counter) has one more state block, the states at
-//! `s = L` ([`BlockKind::EndStates`]), at which the last interval ends
+//! `s = L` (`BlockKind::EndStates`), at which the last interval ends
 //! instead; the controls stay periodic, and the problem ties the end block's
 //! periodic states to node 0's.
 //!

@@ -483,8 +483,16 @@ mod tests {
             ("strategy.laps", Value::Integer(0), "at least 1 lap"),
             ("strategy.soc_start", Value::Float(1.5), "fraction of Q_max"),
             ("strategy.soc_end", Value::from("empty"), "\"free\""),
-            ("strategy.deploy_per_lap_mj", Value::Float(0.0), "positive energy"),
-            ("strategy.budget", Value::Float(1.0), "unknown strategy field"),
+            (
+                "strategy.deploy_per_lap_mj",
+                Value::Float(0.0),
+                "positive energy",
+            ),
+            (
+                "strategy.budget",
+                Value::Float(1.0),
+                "unknown strategy field",
+            ),
         ] {
             let e = c.set(path, &value, &d).unwrap_err();
             assert!(e.contains(says), "{path}: {e}");

@@ -179,10 +179,10 @@ fn summary_json(case: &Case, o: &CaseOutcome) -> serde_json::Value {
         "stages": o.stages,
         "control_zigzag": o.zigzag.iter().map(|(k, v)| json!({"control": k, "zigzag": v})).collect::<Vec<_>>(),
     });
-    if let (Some(e), Some(map)) = (&o.energy, out.as_object_mut()) {
-        if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(e) {
-            map.extend(fields);
-        }
+    if let (Some(e), Some(map)) = (&o.energy, out.as_object_mut())
+        && let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(e)
+    {
+        map.extend(fields);
     }
     out
 }

@@ -2,8 +2,8 @@
 //! Pareto front of lap time against a budget's energy per lap with each
 //! member's price drawn as the slope of the front.
 
-use super::panels::{Mark, Panel, Panels, Series};
 use super::Output;
+use super::panels::{Mark, Panel, Panels, Series};
 use crate::execute::RunReport;
 use crate::study::Study;
 
@@ -36,7 +36,10 @@ pub(super) fn lap_times(out: &mut Output<'_>, study: &Study, report: &RunReport)
     if series.is_empty() {
         return;
     }
-    let baseline = study.cases.iter().position(|c| c.case.name == study.baseline().case.name);
+    let baseline = study
+        .cases
+        .iter()
+        .position(|c| c.case.name == study.baseline().case.name);
     if let Some(t) = baseline.and_then(|b| report.outcomes[b].lap_time_s) {
         series.push(Series::new(
             format!("{} (one lap)", study.baseline().case.name),
@@ -62,8 +65,14 @@ pub(super) fn lap_times(out: &mut Output<'_>, study: &Study, report: &RunReport)
 pub(super) fn pareto(out: &mut Output<'_>, study: &Study, report: &RunReport, e: usize) {
     let ens = &study.ensembles[e];
     for (path, budget) in [
-        ("strategy.engine_energy_per_lap_mj", apex_lap::strategy::ENGINE_BUDGET),
-        ("strategy.deploy_per_lap_mj", apex_lap::strategy::DEPLOY_BUDGET),
+        (
+            "strategy.engine_energy_per_lap_mj",
+            apex_lap::strategy::ENGINE_BUDGET,
+        ),
+        (
+            "strategy.deploy_per_lap_mj",
+            apex_lap::strategy::DEPLOY_BUDGET,
+        ),
     ] {
         if !ens.parameters.iter().any(|p| p == path) {
             continue;
@@ -73,7 +82,12 @@ pub(super) fn pareto(out: &mut Output<'_>, study: &Study, report: &RunReport, e:
             .iter()
             .filter_map(|&i| {
                 let o = &report.outcomes[i];
-                let b = o.energy.as_ref()?.budgets.iter().find(|b| b.name == budget)?;
+                let b = o
+                    .energy
+                    .as_ref()?
+                    .budgets
+                    .iter()
+                    .find(|b| b.name == budget)?;
                 let laps = o.energy.as_ref()?.lap_times_s.len().max(1) as f64;
                 Some((b.use_mj, o.lap_time_s? / laps, b.price_s_per_mj))
             })
