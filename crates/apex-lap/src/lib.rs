@@ -193,9 +193,16 @@ pub fn prepare(spec: &LapSpec) -> Result<Prepared, LapError> {
             ));
         }
     }
-    let qss = spec.homotopy.first() == Some(&Stage::Qss);
+    // The model's default homotopy, given or not, gains the stages the
+    // car's components ask for (the simpler relatives of nonlinear tyres).
+    let homotopy = if spec.homotopy == spec.model.default_homotopy() {
+        spec.model.default_homotopy_for(&car)
+    } else {
+        spec.homotopy.clone()
+    };
+    let qss = homotopy.first() == Some(&Stage::Qss);
     let mut stages = Vec::new();
-    for (i, stage) in spec.homotopy.iter().enumerate() {
+    for (i, stage) in homotopy.iter().enumerate() {
         match stage {
             Stage::Qss if i == 0 => {}
             Stage::Qss => {
@@ -213,11 +220,22 @@ pub fn prepare(spec: &LapSpec) -> Result<Prepared, LapError> {
                 wide.numerics.smoothing_w *= WIDE_SMOOTHING_FACTOR;
                 // Solved to the end only where the same model at the car's
                 // smoothing follows, the problem it is refined into.
-                let refined = spec.homotopy.get(i + 1) == Some(&Stage::Model(m.clone()));
+                let refined = homotopy.get(i + 1) == Some(&Stage::Model(m.clone()));
                 stages.push(apex_ocp::Stage {
                     converge: refined,
                     ..apex_ocp::Stage::new(stage.name(), stage_model(m, spec.battery, &wide)?)
                 });
+            }
+            Stage::SimplerWide(m) => {
+                // The relative as the model sees the car (a motor the model
+                // imposes is not replaced by the relative of the car's own).
+                let seen = m.entry().car_for(&car, Some(spec.battery));
+                let mut simple = seen.simpler_relative().unwrap_or(seen);
+                simple.numerics.smoothing_w *= WIDE_SMOOTHING_FACTOR;
+                stages.push(apex_ocp::Stage::new(
+                    stage.name(),
+                    stage_model(m, spec.battery, &simple)?,
+                ));
             }
         }
     }

@@ -186,6 +186,15 @@ macro_rules! spec_trait {
             /// Checks the parameters; `section` is the TOML path used in
             /// messages (e.g. `tyres.front`).
             fn validate(&self, section: &str) -> Result<(), $crate::ModelError>;
+            /// The simpler relative this component continues from, if any:
+            /// a variant whose problem is easier to solve and whose optimum
+            /// is near this one's (the Magic Formula tyre's is the linear
+            /// tyre of its cornering stiffness). The default homotopy
+            /// solves the car with its components' relatives first
+            /// ([`Car::simpler_relative`](crate::Car::simpler_relative)).
+            fn continues_from(&self) -> Option<Box<dyn $Spec>> {
+                None
+            }
             /// A boxed copy (makes `Box<dyn Spec>` `Clone`;
             /// [`spec_common!`](crate::spec_common) writes it).
             fn clone_box(&self) -> Box<dyn $Spec>;

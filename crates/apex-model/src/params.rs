@@ -167,6 +167,54 @@ impl Car {
         Ok(())
     }
 
+    /// The car with every component that names a simpler relative it
+    /// continues from (`continues_from` of its description, e.g.
+    /// [`TyreSpec::continues_from`](crate::TyreSpec::continues_from))
+    /// replaced by it; `None` when no component names one (the spec's car).
+    pub fn simpler_relative(&self) -> Option<Car> {
+        let mut car = self.clone();
+        let mut any = false;
+        macro_rules! relative {
+            ($($field:expr),*) => {$(
+                if let Some(r) = $field.continues_from() {
+                    $field = r;
+                    any = true;
+                }
+            )*};
+        }
+        relative!(
+            car.tyres.front,
+            car.tyres.rear,
+            car.generator,
+            car.battery,
+            car.dcdc,
+            car.inverter,
+            car.motor,
+            car.transmission,
+            car.brakes
+        );
+        any.then_some(car)
+    }
+
+    /// The car whose tyres that name a simpler relative are the blend
+    /// `(1 - weight) relative + weight tyre` ([`BlendedTyre`](crate::components::BlendedTyre));
+    /// `None` when no tyre names one.
+    pub fn with_blended_tyres(&self, weight: f64) -> Option<Car> {
+        let mut car = self.clone();
+        let mut any = false;
+        for tyre in [&mut car.tyres.front, &mut car.tyres.rear] {
+            if let Some(simple) = tyre.continues_from() {
+                *tyre = Box::new(crate::components::BlendedTyre {
+                    simple,
+                    full: tyre.clone(),
+                    weight,
+                });
+                any = true;
+            }
+        }
+        any.then_some(car)
+    }
+
     /// Parses a car from TOML text and validates it.
     pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
         Self::parse(text, None)

@@ -17,7 +17,11 @@
 //!
 //! A model with [`ModelEntry::wide_stage`] also has the stage `NAME-wide`:
 //! the same model with the one-way efficiencies smoothed
-//! [`WIDE_SMOOTHING_FACTOR`] times wider, a continuation step before it.
+//! [`WIDE_SMOOTHING_FACTOR`] times wider, a continuation step before it;
+//! and `NAME-simple-wide`, that stage for the car's simpler relative
+//! ([`Car::simpler_relative`]: the Magic Formula tyres' linear tyres), which
+//! [`ModelChoice::default_homotopy_for`] puts before `NAME-wide` for a car
+//! that has one.
 
 use std::fmt;
 use std::sync::{Arc, RwLock};
@@ -222,14 +226,18 @@ fn registry() -> &'static RwLock<Vec<ModelEntry>> {
     REGISTRY.get_or_init(|| RwLock::new(builtin_models()))
 }
 
-/// Adds a model; a name already taken (or ending in `-wide`, or `qss`) is
-/// an error.
+/// Adds a model; a name already taken (or ending in `-wide` or `-simple`,
+/// or `qss`) is an error.
 pub fn register_model(entry: ModelEntry) -> Result<(), ModelError> {
     let mut models = registry().write().unwrap_or_else(|e| e.into_inner());
     let taken = models.iter().any(|m| {
         m.name == entry.name || (m.wide_stage && format!("{}-wide", m.name) == entry.name)
     });
-    if taken || entry.name == "qss" || entry.name.ends_with("-wide") || entry.name.is_empty() {
+    let reserved = entry.name == "qss"
+        || entry.name.ends_with("-wide")
+        || entry.name.ends_with("-simple")
+        || entry.name.is_empty();
+    if taken || reserved {
         return Err(ModelError::invalid(
             "model.name",
             f64::NAN,
@@ -324,13 +332,37 @@ impl ModelChoice {
         self.entry().has_battery
     }
 
-    /// The homotopy when a case gives none, ending with this model.
+    /// The homotopy when a case gives none, ending with this model (for
+    /// any car: [`default_homotopy_for`](Self::default_homotopy_for) adds
+    /// the stages a car's components ask for).
     pub fn default_homotopy(&self) -> Vec<Stage> {
         self.entry()
             .default_homotopy
             .iter()
             .map(|s| Stage::parse(s).expect("a registered homotopy names registered stages"))
             .collect()
+    }
+
+    /// The default homotopy for `car`: for a car with a simpler relative
+    /// ([`Car::simpler_relative`], as the model sees the car), each
+    /// `NAME-wide` stage is preceded by `NAME-simple-wide`, which solves the
+    /// relative first (the Magic Formula tyres from the linear tyres of
+    /// their cornering stiffness; docs/performance.md, "nonlinear tyres").
+    /// The spec's car has none: its homotopy is [`default_homotopy`](Self::default_homotopy).
+    pub fn default_homotopy_for(&self, car: &Car) -> Vec<Stage> {
+        let stages = self.default_homotopy();
+        let entry = self.entry();
+        if entry.car_for(car, None).simpler_relative().is_none() {
+            return stages;
+        }
+        let mut out = Vec::with_capacity(stages.len() + 1);
+        for stage in stages {
+            if let Stage::WideSmoothing(m) = &stage {
+                out.push(Stage::SimplerWide(m.clone()));
+            }
+            out.push(stage);
+        }
+        out
     }
 }
 
@@ -369,6 +401,10 @@ pub enum Stage {
     /// power flow crosses zero, and from the smooth solution the sharp
     /// problem is a few Newton steps away (docs/performance.md).
     WideSmoothing(ModelChoice),
+    /// [`WideSmoothing`](Self::WideSmoothing) of the car's simpler relative
+    /// ([`Car::simpler_relative`]; the car itself when it has none), solved
+    /// to the intermediate tolerance before the wide stage of the car.
+    SimplerWide(ModelChoice),
 }
 
 impl Stage {
@@ -382,6 +418,11 @@ impl Stage {
         let models = models();
         if models.iter().any(|m| m.name == name) {
             return Ok(Stage::Model(ModelChoice(name.to_string())));
+        }
+        if let Some(base) = name.strip_suffix("-simple-wide")
+            && models.iter().any(|m| m.name == base && m.wide_stage)
+        {
+            return Ok(Stage::SimplerWide(ModelChoice(base.to_string())));
         }
         if let Some(base) = name.strip_suffix("-wide")
             && models.iter().any(|m| m.name == base && m.wide_stage)
@@ -400,6 +441,7 @@ impl Stage {
             Stage::Qss => "qss".to_string(),
             Stage::Model(m) => m.name().to_string(),
             Stage::WideSmoothing(m) => format!("{m}-wide"),
+            Stage::SimplerWide(m) => format!("{m}-simple-wide"),
         }
     }
 
@@ -407,7 +449,7 @@ impl Stage {
     pub fn model(&self) -> Option<&ModelChoice> {
         match self {
             Stage::Qss => None,
-            Stage::Model(m) | Stage::WideSmoothing(m) => Some(m),
+            Stage::Model(m) | Stage::WideSmoothing(m) | Stage::SimplerWide(m) => Some(m),
         }
     }
 }
@@ -418,17 +460,20 @@ impl fmt::Display for Stage {
     }
 }
 
-/// Every accepted stage name: `qss`, each model, each `NAME-wide`.
+/// Every accepted stage name: `qss`, each model, each `NAME-wide` and
+/// `NAME-simple-wide`.
 pub fn stage_names() -> Vec<String> {
     let models = models();
     let mut names = vec!["qss".to_string()];
     names.extend(models.iter().map(|m| m.name.clone()));
-    names.extend(
-        models
-            .iter()
-            .filter(|m| m.wide_stage)
-            .map(|m| format!("{}-wide", m.name)),
-    );
+    for suffix in ["wide", "simple-wide"] {
+        names.extend(
+            models
+                .iter()
+                .filter(|m| m.wide_stage)
+                .map(|m| format!("{}-{suffix}", m.name)),
+        );
+    }
     names
 }
 
@@ -473,6 +518,34 @@ mod tests {
                 Stage::Model(m("st-dq"))
             ]
         );
+    }
+
+    #[test]
+    fn a_car_with_simpler_relatives_continues_from_them() {
+        let m = |n| ModelChoice::parse(n).unwrap();
+        let spec = Car::default();
+        assert_eq!(
+            m("st-dq").default_homotopy_for(&spec),
+            m("st-dq").default_homotopy()
+        );
+        let mut mf = Car::default();
+        mf.tyres.rear = Box::new(crate::components::MagicFormulaTyre::default());
+        let names: Vec<String> = m("st-dq")
+            .default_homotopy_for(&mf)
+            .iter()
+            .map(Stage::name)
+            .collect();
+        assert_eq!(
+            names,
+            ["qss", "pm", "st-dq-simple-wide", "st-dq-wide", "st-dq"]
+        );
+        assert_eq!(
+            m("pm").default_homotopy_for(&mf),
+            m("pm").default_homotopy()
+        );
+        let mut named = model("pm").unwrap();
+        named.name = "st-dq-simple".into();
+        assert!(register_model(named).is_err());
     }
 
     #[test]

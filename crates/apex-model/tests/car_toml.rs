@@ -113,6 +113,31 @@ fn missing_fields_take_the_variants_defaults() {
     let c = Car::from_toml_str("[tyres.front]\ntype = \"MagicFormula\"\n").unwrap();
     let mf = c.tyres.front.as_any().downcast_ref::<MagicFormulaTyre>();
     assert_eq!(mf, Some(&MagicFormulaTyre::default()));
+    let c = Car::from_toml_str("[tyres.rear]\ntype = \"LoadSensitive\"\nload_sensitivity = -0.2\n")
+        .unwrap();
+    let ls = c
+        .tyres
+        .rear
+        .as_any()
+        .downcast_ref::<apex_model::components::LoadSensitiveTyre>()
+        .unwrap();
+    assert_eq!(ls.load_sensitivity, -0.2);
+    assert_eq!(ls.nominal_load_n, 5000.0);
+    assert_eq!(ls.curve(), MagicFormulaTyre::default());
+    let e = err_of("[tyres.rear]\ntype = \"LoadSensitive\"\nload_sensitivity = -1.5\n");
+    assert!(e.contains("tyres.rear.load_sensitivity"), "{e}");
+    // the car of its components' simpler relatives: the linear tyre of the
+    // Magic Formula's cornering stiffness; the spec's car has none
+    assert!(Car::default().simpler_relative().is_none());
+    let relative = c.simpler_relative().unwrap();
+    let lin = relative
+        .tyres
+        .rear
+        .as_any()
+        .downcast_ref::<apex_model::components::LinearTyre>()
+        .unwrap();
+    assert!((lin.cornering_stiffness_per_rad - 20.0).abs() < 1e-12);
+    assert_eq!(lin.friction_coefficient, 1.05);
     // an ill-typed field is named with its line
     let e = err_of("[chassis]\nmass_kg = \"heavy\"\n");
     assert!(e.contains("mass_kg") && e.contains("line 2"), "{e}");

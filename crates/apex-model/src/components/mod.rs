@@ -30,4 +30,7 @@ pub use motor::{
     ConstantEfficiencyMotor, DqOperatingPoint, DqPms, DynMotor, MAX_MOTOR_LIMITS,
     MAX_MOTOR_SIGNALS, Motor, MotorAt, MotorModel, MotorOutput, MotorSpec,
 };
-pub use tyre::{DynTyre, LinearTyre, MagicFormulaTyre, Tyre, TyreAt, TyreModel, TyreSpec, Tyres};
+pub use tyre::{
+    Blend, BlendedTyre, DynTyre, LinearTyre, LoadSensitiveTyre, MagicFormulaTyre, Tyre, TyreAt,
+    TyreModel, TyreSpec, Tyres,
+};

@@ -10,7 +10,8 @@
 //! - front / rear adherence (friction ellipse, spec section 5), written
 //!   `(F^2 + S^2) / (mu N_0)^2 - (N / N_0)^2 <= 0` with the static axle load
 //!   `N_0`: polynomial in the forces, so it stays finite at every iterate
-//!   (a ratio form would divide by `N`);
+//!   (a ratio form would divide by `N`); a load-sensitive tyre puts its
+//!   grip load `N mu(N) / mu` for `N` ([`TyreModel::grip_load`]);
 //! - battery current `-i_chg / i_dis <= i_b / i_dis <= 1` (battery on, [R10]);
 //! - motor current `-1 <= i_q / i_q,max <= 1` and voltage
 //!   `(v_d^2 + v_q^2) / (v_dc^2 / 3) <= 1` (d-q motor).
@@ -387,8 +388,8 @@ impl VehicleModel for SingleTrack {
         put(d.f_r);
         put(d.s_f);
         put(d.s_r);
-        put(d.f_f.hypot(d.s_f) / (p.front.friction_coefficient() * d.n_f));
-        put(d.f_r.hypot(d.s_r) / (p.rear.friction_coefficient() * d.n_r));
+        put(d.f_f.hypot(d.s_f) / (p.front.friction_coefficient() * p.front.grip_load(d.n_f)));
+        put(d.f_r.hypot(d.s_r) / (p.rear.friction_coefficient() * p.rear.grip_load(d.n_r)));
         put(p.pt.generator.engine_power(z[l.pg]));
         put(dr.traction.p_i);
         put(dr.traction.motor.p_m);

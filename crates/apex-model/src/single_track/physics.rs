@@ -68,7 +68,9 @@ pub struct Body<S> {
     pub dv: S,
     /// `dOmega/dt` [rad/s^2].
     pub dom: S,
-    /// Front adherence `(F_f^2 + S_f^2)/(mu_f N_f0)^2 - (N_f/N_f0)^2` [-], `<= 0`.
+    /// Front adherence `(F_f^2 + S_f^2)/(mu_f N_f0)^2 - (G_f/N_f0)^2` [-],
+    /// `<= 0`, with the grip load `G_f` ([`TyreModel::grip_load`], `N_f`
+    /// for a load-independent friction).
     pub adh_f: S,
     /// Rear adherence, likewise.
     pub adh_r: S,
@@ -147,13 +149,17 @@ impl Physics {
         let du = ax + om * v;
         let dv = ay - om * u;
         let dom = (fy_front * self.a - f_r * self.b) / self.iz;
-        let adh = |f: S, s: S, n: S, n0: f64, mu: f64| {
+        let adh = |f: S, s: S, grip: S, n0: f64, mu: f64| {
             let lim = mu * n0;
-            let rel = n / n0;
+            let rel = grip / n0;
             (f * f + s * s) / (lim * lim) - rel * rel
         };
-        let adh_f = adh(f_f, s_f, n_f, self.n_f0, self.front.friction_coefficient());
-        let adh_r = adh(f_r, s_r, n_r, self.n_r0, self.rear.friction_coefficient());
+        let (mu_f, mu_r) = (
+            self.front.friction_coefficient(),
+            self.rear.friction_coefficient(),
+        );
+        let adh_f = adh(f_f, s_f, self.front.grip_load(n_f), self.n_f0, mu_f);
+        let adh_r = adh(f_r, s_r, self.rear.grip_load(n_r), self.n_r0, mu_r);
         Body {
             s_f,
             s_r,

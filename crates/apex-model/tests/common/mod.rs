@@ -1,7 +1,7 @@
 //! Shared fixtures of the integration tests.
 #![allow(dead_code)]
 
-use apex_model::components::MagicFormulaTyre;
+use apex_model::components::{BlendedTyre, LoadSensitiveTyre, MagicFormulaTyre};
 use apex_model::{Car, RoadPoint, VehicleModel};
 
 /// A small deterministic generator (xorshift64*), so tests need no `rand`.
@@ -57,6 +57,31 @@ pub fn variants() -> Vec<(String, Box<dyn VehicleModel>)> {
     out.push((
         "st-dq magic formula".into(),
         apex_model::registry::build("st-dq", &mf).unwrap(),
+    ));
+    // load-sensitive tyres (the grip load in the friction ellipse)
+    let mut ls = mf.clone();
+    let t = LoadSensitiveTyre {
+        curvature_factor: -0.3,
+        load_sensitivity: -0.2,
+        ..Default::default()
+    };
+    ls.tyres.front = Box::new(t.clone());
+    ls.tyres.rear = Box::new(t);
+    out.push((
+        "st-dq load-sensitive".into(),
+        apex_model::registry::build("st-dq", &ls).unwrap(),
+    ));
+    // a blend of a tyre with its simpler relative: a tyre apex evaluates
+    // through its trait object, as another crate's
+    let mut blend = ls.clone();
+    blend.tyres.front = Box::new(BlendedTyre {
+        simple: ls.tyres.front.continues_from().unwrap(),
+        full: ls.tyres.front.clone(),
+        weight: 0.4,
+    });
+    out.push((
+        "st-dq blended tyres".into(),
+        apex_model::registry::build("st-dq", &blend).unwrap(),
     ));
     // components defined outside apex-model (in this test crate), read from
     // a car TOML by their `type`
