@@ -5,8 +5,9 @@
 //! the model evaluated at every collocation point and the values
 //! assembled).
 //!
-//! The full group also times an ensemble member warm-started from the
-//! nominal solve (`st-dq-warm-member`).
+//! The full group also times Magic Formula tyres beside the linear ones
+//! (`st-dq-mf-homotopy`, `st-dq-mf-e-0.5-homotopy`) and an ensemble member
+//! warm-started from the nominal solve (`st-dq-warm-member`).
 //!
 //! `cargo bench -p apex-benches --bench lap` (filter e.g. `-- nlp_calls`;
 //! `APEX_BENCH_SOLVER='linsolve_threads = 1'` passes solver options, here
@@ -43,6 +44,19 @@ fn case(model: ModelChoice, battery: bool, scheme: &str) -> Case {
         homotopy: model.default_homotopy(),
         warm_start_from: None,
     }
+}
+
+/// Car overrides: Magic Formula tyres on both axles, `B = 14.65, C = 1.3,
+/// mu = 1.05` (the linear tyre's cornering stiffness, 20 /rad) and
+/// curvature factor `e`.
+fn magic_formula_tyres(e: f64) -> toml::Table {
+    let tyre = format!(
+        "type = \"MagicFormula\"\nstiffness_factor = 14.65\nshape_factor = 1.3\n\
+         curvature_factor = {e:?}\nfriction_coefficient = 1.05\n"
+    );
+    format!("[tyres.front]\n{tyre}[tyres.rear]\n{tyre}")
+        .parse()
+        .expect("car overrides")
 }
 
 /// Solver options of every case: `APEX_BENCH_SOLVER` (TOML, e.g.
@@ -90,6 +104,18 @@ fn laps(c: &mut Criterion) {
         group.bench_function(format!("st-dq-homotopy/{scheme}"), |b| {
             b.iter(|| solve(&dq))
         });
+    }
+    // The Magic Formula tyres of the linear ones' cornering stiffness
+    // (`E = 0` and `E = -0.5`) beside them: the default homotopy solves
+    // their linear relatives first (`st-dq-simple-wide`).
+    for (name, curvature) in [("mf", 0.0), ("mf-e-0.5", -0.5)] {
+        for scheme in ["hermite-simpson-penalised", "trapezoidal"] {
+            let mut mf = case(ModelChoice::parse("st-dq").unwrap(), true, scheme);
+            mf.car = magic_formula_tyres(curvature);
+            group.bench_function(format!("st-dq-{name}-homotopy/{scheme}"), |b| {
+                b.iter(|| solve(&mf))
+            });
+        }
     }
     // An ensemble member: the car 50 kg heavier, warm-started from the
     // nominal car's solution as `apex run` does (the wide-smoothing stage,

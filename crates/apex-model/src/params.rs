@@ -5,7 +5,7 @@
 //!
 //! ```toml
 //! [chassis]       # Chassis: mass_kg, cog_height_m, ...
-//! [tyres.front]   # type = "Linear" | "MagicFormula"
+//! [tyres.front]   # type = "Linear" | "MagicFormula" | "LoadSensitive" | "Blend"
 //! [tyres.rear]
 //! [engine]        # max_power_w
 //! [generator]     # type = "ConstantEfficiency": efficiency

@@ -35,11 +35,15 @@ pub struct SolveArgs {
           value_parser = clap::builder::PossibleValuesParser::new(apex_ocp::Scheme::NAMES))]
     scheme: String,
     /// Car parameters that differ from the spec's car, as TOML (any subset of
-    /// the car's tables, e.g. `[battery]\ncapacity_ah = 20.0`).
+    /// the car's tables, e.g. `[battery]\ncapacity_ah = 20.0`); a table's
+    /// `type` picks a variant whose defaults fill the fields it leaves out
+    /// (the tyres': `Linear`, `MagicFormula`, `LoadSensitive`, README).
     #[arg(long)]
     vehicle: Option<PathBuf>,
     /// Homotopy stages, comma separated: `qss`, model names and their
-    /// `NAME-wide` stages (default: the model's own, e.g. qss,pm,st-dq-wide,st-dq).
+    /// `NAME-wide` and `NAME-simple-wide` stages (default: the model's own,
+    /// e.g. qss,pm,st-dq-wide,st-dq, with st-dq-simple-wide before st-dq-wide
+    /// for a car whose tyres continue from simpler ones).
     #[arg(long, value_delimiter = ',')]
     homotopy: Option<Vec<String>>,
     /// Solver settings as TOML (the `[solver]` table of a manifest).
