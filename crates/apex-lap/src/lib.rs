@@ -278,7 +278,7 @@ pub fn prepare(spec: &LapSpec) -> Result<Prepared, LapError> {
                 simple.numerics.smoothing_w *= WIDE_SMOOTHING_FACTOR;
                 stages.push(apex_ocp::Stage::new(
                     stage.name(),
-                    stage_model(m, spec.battery, &simple)?,
+                    stage_model(m, spec.battery, &simple, &spec.strategy)?,
                 ));
             }
         }
