@@ -161,6 +161,29 @@ fn a_negative_mesh_step_is_named() {
 }
 
 #[test]
+fn a_bad_vehicle_file_is_named_with_its_line_and_table() {
+    let dir = scratch("vehicle");
+    let car = dir.join("car.toml");
+    for (text, line, expected) in [
+        (
+            "[chassis]\nmass_kg = 1100.0\n\n[tyres.front]\ntype = \"MagicFormula\"\nstiffnes_factor = 14.0\n",
+            "line 4",
+            "expected one of `stiffness_factor`",
+        ),
+        ("[chassis]\nmass_kg = \"heavy\"\n", "line 2", "expected f64"),
+    ] {
+        std::fs::write(&car, text).unwrap();
+        let o = apex(&["--vehicle", car.to_str().unwrap()]);
+        let err = self::text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        for want in [car.to_str().unwrap(), line, expected] {
+            assert!(err.contains(want), "{want} not in {err}");
+        }
+        assert!(o.stdout.is_empty());
+    }
+}
+
+#[test]
 fn impossible_strategies_exit_2_naming_the_flag() {
     for (flags, named) in [
         (vec!["--soc-start", "0.95"], "--soc-start"),

@@ -146,7 +146,12 @@ fn build_case(args: &SolveArgs) -> anyhow::Result<Case> {
         name: "solve".into(),
         track: args.track.clone(),
         car: match &args.vehicle {
-            Some(p) => read_table(p, "vehicle")?,
+            Some(p) => {
+                // Read as a car file first, so that an error names the file,
+                // its line and the table; the table is then the overrides.
+                apex_model::Car::load(p)?;
+                read_table(p, "vehicle")?
+            }
             None => toml::Table::new(),
         },
         battery: model.has_battery() && args.battery == OnOff::On,
