@@ -19,6 +19,7 @@ fn spec(car: &str, homotopy: Option<&[&str]>) -> LapSpec {
         ds_m: 10.0,
         scheme: "trapezoidal".into(),
         solver: toml::Table::new(),
+        strategy: Default::default(),
     }
 }
 
