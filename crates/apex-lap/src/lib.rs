@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod overrides;
+pub mod sensitivity;
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};

@@ -37,6 +37,9 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
+mod parametric;
+pub use parametric::{NlpBounds, NlpData, Probe, ProbeValue};
+
 thread_local! {
     /// This thread's scratch for point evaluations (see [`with_scratch`]).
     static SCRATCH: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };

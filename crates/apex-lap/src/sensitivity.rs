@@ -1,0 +1,317 @@
+//! Lap-time sensitivities and constraint prices of a converged solve.
+//!
+//! Every numeric field of the car file is a parameter `p`. At the final
+//! stage's primal-dual point, with its model rebuilt from the car with `p`
+//! moved (so the fields of any variant come for free), the problem's data
+//! are differenced at the fixed point ([`apex_ocp::Probe`]): the
+//! Lagrangian's partial derivative is `dJ*/dp` (envelope theorem), and the
+//! adjoint of the lap time, one solve with the KKT matrix at the solution
+//! ([`apex_nlp::KktSensitivity`]), gives `dT*/dp` for every parameter at
+//! once. The differences are central, `h = 1e-4 |p|` (one-sided of second
+//! order where `p + h` or `p - h` is not a valid car); their error is
+//! checked against Richardson extrapolation in the tests. The price of
+//! track width comes from the bound multipliers of the lateral offset.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use apex_model::{Car, VehicleModel};
+use apex_nlp::{Adjoint, KktSensitivity};
+use apex_ocp::{LapProblem, NlpData, Probe};
+
+use crate::{LapRun, LapSpec};
+
+/// The sensitivity of the optimum to one car parameter.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ParameterSensitivity {
+    /// The car file's path of the field (`chassis.mass_kg`).
+    pub path: String,
+    /// Its value.
+    pub value: f64,
+    /// Its unit (from the field name's suffix; `-` when dimensionless or unknown).
+    pub unit: &'static str,
+    /// `dT*/dp`, the lap time's derivative \[s per unit\].
+    #[serde(rename = "dT_dp")]
+    pub dt_dp: f64,
+    /// `dJ*/dp`, the objective's (lap time plus regularisation) \[s per unit\].
+    #[serde(rename = "dJ_dp")]
+    pub dj_dp: f64,
+    /// The lap-time change of a 1 % increase, `0.01 p dT/dp` \[s\].
+    pub effect_1pct_s: f64,
+}
+
+/// The price of track width at one point of the mesh.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct WidthPrice {
+    /// Arc length \[m\].
+    pub s_m: f64,
+    /// `dT/dw_left`: lap time per metre of extra width on the left at this
+    /// point of the mesh alone \[s/m\] (negative: wider is faster).
+    pub left_s_per_m: f64,
+    /// The same on the right.
+    pub right_s_per_m: f64,
+}
+
+/// The price of a limit of the car, in its engineering unit.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LimitPrice {
+    /// The car file's path of the limit.
+    pub path: String,
+    /// The unit the price is per (`kW`, `A`, `V`).
+    pub unit: &'static str,
+    /// `dT/dp` per unit \[s per unit\] (negative: a higher limit is faster).
+    pub s_per_unit: f64,
+}
+
+/// Constraint prices of a solve.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Prices {
+    /// Track width, point by point (nodes and, with Hermite-Simpson, midpoints).
+    pub width: Vec<WidthPrice>,
+    /// Power, current and voltage limits.
+    pub limits: Vec<LimitPrice>,
+}
+
+/// The sensitivities of one converged solve.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SensitivityReport {
+    /// The lap time `T` \[s\].
+    pub lap_time_s: f64,
+    /// The objective `J` \[s\].
+    pub objective_s: f64,
+    /// Every numeric car parameter, by `|effect_1pct_s|`, largest first.
+    pub parameters: Vec<ParameterSensitivity>,
+    /// Constraint prices.
+    pub prices: Prices,
+    /// Wall time of the sensitivities \[s\].
+    pub time_s: f64,
+    /// Primal shift the KKT factorisation at the solution needed (0 at a
+    /// strict local minimum).
+    pub kkt_shift: f64,
+}
+
+/// Every numeric field of `car` with its dotted path, in the file's order.
+pub fn car_parameters(car: &Car) -> Vec<(String, f64)> {
+    let table = toml::Table::try_from(car).expect("a car serialises to TOML");
+    crate::overrides::flatten(&table)
+        .into_iter()
+        .filter_map(|(path, v)| match v {
+            toml::Value::Float(x) => Some((path.join("."), x)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// `car` with the field `path` set to `value`, validated.
+pub fn car_with(car: &Car, path: &str, value: f64) -> Result<Car, String> {
+    let mut table = toml::Table::try_from(car).map_err(|e| e.to_string())?;
+    let parts = crate::overrides::split_path(path)?;
+    crate::overrides::set_path(&mut table, &parts, toml::Value::Float(value))?;
+    let car: Car = table.try_into().map_err(|e: toml::de::Error| e.to_string())?;
+    car.validate().map_err(|e| e.to_string())?;
+    Ok(car)
+}
+
+/// The unit of a car field, from its name's suffix.
+pub fn unit_of(path: &str) -> &'static str {
+    const SUFFIXES: [(&str, &str); 16] = [
+        ("_kgm2", "kg m^2"),
+        ("_kgpm", "kg/m"),
+        ("_kg", "kg"),
+        ("_radpm", "rad/m"),
+        ("_per_rad", "1/rad"),
+        ("_per_ah", "1/Ah"),
+        ("_ah", "Ah"),
+        ("_ohm", "Ohm"),
+        ("_wb", "Wb"),
+        ("_m", "m"),
+        ("_w", "W"),
+        ("_a", "A"),
+        ("_v", "V"),
+        ("_h", "H"),
+        ("_s", "s"),
+        ("_n", "N"),
+    ];
+    SUFFIXES
+        .iter()
+        .find(|(s, _)| path.ends_with(s))
+        .map_or("-", |&(_, u)| u)
+}
+
+/// The final stage's problem, its solution and what a parameter moves.
+pub struct SensitivityContext<'a> {
+    problem: &'a LapProblem,
+    solution: &'a apex_nlp::Solution,
+    car: &'a Car,
+    spec: &'a LapSpec,
+    kkt: KktSensitivity,
+    adjoint: Adjoint,
+}
+
+/// The derivative of `f` at `value` by central differences of step
+/// `h = 1e-4 |value|` (`1e-6` at 0), or of second-order one-sided ones where
+/// one side is not a valid car.
+fn differentiate<T>(
+    value: f64,
+    eval: &mut dyn FnMut(f64) -> Result<T, String>,
+    combine: &mut dyn FnMut(&[(f64, T)]) -> f64,
+) -> Result<f64, String> {
+    let h = if value == 0.0 { 1e-6 } else { 1e-4 * value.abs() };
+    match (eval(value + h), eval(value - h)) {
+        (Ok(p), Ok(m)) => Ok(combine(&[(0.5 / h, p), (-0.5 / h, m)])),
+        (Err(_), Ok(m)) => {
+            let (c, m2) = (eval(value)?, eval(value - 2.0 * h)?);
+            Ok(combine(&[(1.5 / h, c), (-2.0 / h, m), (0.5 / h, m2)]))
+        }
+        (Ok(p), Err(_)) => {
+            let (c, p2) = (eval(value)?, eval(value + 2.0 * h)?);
+            Ok(combine(&[(-1.5 / h, c), (2.0 / h, p), (-0.5 / h, p2)]))
+        }
+        (Err(e), Err(_)) => Err(e),
+    }
+}
+
+impl<'a> SensitivityContext<'a> {
+    /// Factorises the KKT matrix at the solution of `run` and solves for
+    /// the lap time's adjoint.
+    pub fn new(run: &'a LapRun, spec: &'a LapSpec) -> Result<Self, String> {
+        let problem = &run.lap.problem;
+        let solution = &run.lap.solution;
+        if !run.lap.converged() {
+            return Err("sensitivities need a converged solve".into());
+        }
+        let mut kkt = KktSensitivity::at_solution(problem, solution).map_err(|e| e.to_string())?;
+        let grad_t = problem
+            .lap_time_gradient(&solution.x)
+            .map_err(|e| e.0.clone())?;
+        let adjoint = kkt.adjoint(&grad_t);
+        Ok(Self {
+            problem,
+            solution,
+            car: &run.prepared.car,
+            spec,
+            kkt,
+            adjoint,
+        })
+    }
+
+    /// The final stage's model for `car`.
+    pub fn model(&self, car: &Car) -> Result<Arc<dyn VehicleModel>, String> {
+        let built = self
+            .spec
+            .model
+            .entry()
+            .build_with_battery(car, self.spec.battery)
+            .map_err(|e| e.to_string())?;
+        Ok(Arc::from(built))
+    }
+
+    /// The probe of the solution (weights built once).
+    pub fn probe(&self) -> Result<Probe<'a>, String> {
+        self.problem
+            .probe(self.solution, &self.adjoint)
+            .map_err(|e| e.0)
+    }
+
+    /// `(dT*/dp, dJ*/dp)` of the car field `path`.
+    pub fn parameter(&self, probe: &Probe<'_>, path: &str, value: f64) -> Result<(f64, f64), String> {
+        let mut eval = |v: f64| -> Result<apex_ocp::ProbeValue, String> {
+            let model = self.model(&car_with(self.car, path, v)?)?;
+            probe.evaluate(model.as_ref()).map_err(|e| e.0)
+        };
+        let mut dt = 0.0;
+        let mut combine = |terms: &[(f64, apex_ocp::ProbeValue)]| -> f64 {
+            dt = terms.iter().map(|(c, v)| c * v.adjoint).sum();
+            terms.iter().map(|(c, v)| c * v.lagrangian).sum()
+        };
+        let dj = differentiate(value, &mut eval, &mut combine)?;
+        Ok((dt, dj))
+    }
+
+    /// `dx*/dp` (scaled NLP variables) of the car field `path`: one solve
+    /// with the factorisation at the solution.
+    pub fn trajectory_derivative(&mut self, path: &str, value: f64) -> Result<Vec<f64>, String> {
+        let h = if value == 0.0 { 1e-6 } else { 1e-4 * value.abs() };
+        let data = |v: f64| -> Result<NlpData, String> {
+            let model = self.model(&car_with(self.car, path, v)?)?;
+            self.problem
+                .data_with(model.as_ref(), &self.solution.x, &self.solution.lambda)
+                .map_err(|e| e.0)
+        };
+        let (plus, minus) = (data(value + h)?, data(value - h)?);
+        let d = NlpData::central_difference(&plus, &minus, h);
+        Ok(self.kkt.directional(&d).0)
+    }
+
+    /// The shift the factorisation needed.
+    pub fn kkt_shift(&self) -> f64 {
+        self.kkt.shift()
+    }
+}
+
+/// Whether the field `path` is a power, current or voltage limit, and the
+/// unit of its price (`kW` for watts).
+fn limit_unit(path: &str) -> Option<(&'static str, f64)> {
+    let leaf = path.rsplit('.').next().unwrap_or(path);
+    let is_limit = leaf.starts_with("max_") || leaf.starts_with("min_") || leaf.contains("limit");
+    let voltage = leaf.ends_with("voltage_v");
+    if !(is_limit || voltage) {
+        return None;
+    }
+    match unit_of(path) {
+        "W" => Some(("kW", 1e3)),
+        "A" => Some(("A", 1.0)),
+        "V" => Some(("V", 1.0)),
+        _ => None,
+    }
+}
+
+/// The sensitivities of the converged solve `run` of `spec`.
+pub fn sensitivities(run: &LapRun, spec: &LapSpec) -> Result<SensitivityReport, String> {
+    let clock = Instant::now();
+    let ctx = SensitivityContext::new(run, spec)?;
+    let probe = ctx.probe()?;
+    let mut parameters = Vec::new();
+    for (path, value) in car_parameters(&run.prepared.car) {
+        let (dt, dj) = ctx
+            .parameter(&probe, &path, value)
+            .map_err(|e| format!("{path}: {e}"))?;
+        parameters.push(ParameterSensitivity {
+            unit: unit_of(&path),
+            effect_1pct_s: 0.01 * value * dt,
+            path,
+            value,
+            dt_dp: dt,
+            dj_dp: dj,
+        });
+    }
+    let limits = parameters
+        .iter()
+        .filter_map(|p| {
+            let (unit, per) = limit_unit(&p.path)?;
+            Some(LimitPrice {
+                path: p.path.clone(),
+                unit,
+                s_per_unit: p.dt_dp * per,
+            })
+        })
+        .collect();
+    parameters.sort_by(|a, b| b.effect_1pct_s.abs().total_cmp(&a.effect_1pct_s.abs()));
+    let width = probe
+        .width_prices()
+        .into_iter()
+        .map(|(s, p)| WidthPrice {
+            s_m: s,
+            left_s_per_m: p[1],
+            right_s_per_m: p[3],
+        })
+        .collect();
+    Ok(SensitivityReport {
+        lap_time_s: run.lap.trajectory.lap_time,
+        objective_s: run.lap.solution.objective,
+        parameters,
+        prices: Prices { width, limits },
+        time_s: clock.elapsed().as_secs_f64(),
+        kkt_shift: ctx.kkt_shift(),
+    })
+}
