@@ -148,15 +148,20 @@ pub struct SensitivityContext<'a> {
     adjoint: Adjoint,
 }
 
-/// The derivative of `f` at `value` by central differences of step
-/// `h = 1e-4 |value|` (`1e-6` at 0), or of second-order one-sided ones where
-/// one side is not a valid car.
+/// The default difference step of a parameter of value `value`:
+/// `1e-4 |value|`, `1e-6` at 0.
+pub fn default_step(value: f64) -> f64 {
+    if value == 0.0 { 1e-6 } else { 1e-4 * value.abs() }
+}
+
+/// The derivative of `f` at `value` by central differences of step `h`,
+/// or of second-order one-sided ones where one side is not a valid car.
 fn differentiate<T>(
     value: f64,
+    h: f64,
     eval: &mut dyn FnMut(f64) -> Result<T, String>,
     combine: &mut dyn FnMut(&[(f64, T)]) -> f64,
 ) -> Result<f64, String> {
-    let h = if value == 0.0 { 1e-6 } else { 1e-4 * value.abs() };
     match (eval(value + h), eval(value - h)) {
         (Ok(p), Ok(m)) => Ok(combine(&[(0.5 / h, p), (-0.5 / h, m)])),
         (Err(_), Ok(m)) => {
@@ -213,8 +218,15 @@ impl<'a> SensitivityContext<'a> {
             .map_err(|e| e.0)
     }
 
-    /// `(dT*/dp, dJ*/dp)` of the car field `path`.
-    pub fn parameter(&self, probe: &Probe<'_>, path: &str, value: f64) -> Result<(f64, f64), String> {
+    /// `(dT*/dp, dJ*/dp)` of the car field `path` of value `value`, by
+    /// differences of step `h` ([`default_step`]).
+    pub fn parameter(
+        &self,
+        probe: &Probe<'_>,
+        path: &str,
+        value: f64,
+        h: f64,
+    ) -> Result<(f64, f64), String> {
         let mut eval = |v: f64| -> Result<apex_ocp::ProbeValue, String> {
             let model = self.model(&car_with(self.car, path, v)?)?;
             probe.evaluate(model.as_ref()).map_err(|e| e.0)
@@ -224,14 +236,14 @@ impl<'a> SensitivityContext<'a> {
             dt = terms.iter().map(|(c, v)| c * v.adjoint).sum();
             terms.iter().map(|(c, v)| c * v.lagrangian).sum()
         };
-        let dj = differentiate(value, &mut eval, &mut combine)?;
+        let dj = differentiate(value, h, &mut eval, &mut combine)?;
         Ok((dt, dj))
     }
 
     /// `dx*/dp` (scaled NLP variables) of the car field `path`: one solve
     /// with the factorisation at the solution.
     pub fn trajectory_derivative(&mut self, path: &str, value: f64) -> Result<Vec<f64>, String> {
-        let h = if value == 0.0 { 1e-6 } else { 1e-4 * value.abs() };
+        let h = default_step(value);
         let data = |v: f64| -> Result<NlpData, String> {
             let model = self.model(&car_with(self.car, path, v)?)?;
             self.problem
@@ -274,7 +286,7 @@ pub fn sensitivities(run: &LapRun, spec: &LapSpec) -> Result<SensitivityReport, 
     let mut parameters = Vec::new();
     for (path, value) in car_parameters(&run.prepared.car) {
         let (dt, dj) = ctx
-            .parameter(&probe, &path, value)
+            .parameter(&probe, &path, value, default_step(value))
             .map_err(|e| format!("{path}: {e}"))?;
         parameters.push(ParameterSensitivity {
             unit: unit_of(&path),
