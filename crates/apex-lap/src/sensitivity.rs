@@ -107,7 +107,9 @@ pub fn car_with(car: &Car, path: &str, value: f64) -> Result<Car, String> {
     let mut table = toml::Table::try_from(car).map_err(|e| e.to_string())?;
     let parts = crate::overrides::split_path(path)?;
     crate::overrides::set_path(&mut table, &parts, toml::Value::Float(value))?;
-    let car: Car = table.try_into().map_err(|e: toml::de::Error| e.to_string())?;
+    let car: Car = table
+        .try_into()
+        .map_err(|e: toml::de::Error| e.to_string())?;
     car.validate().map_err(|e| e.to_string())?;
     Ok(car)
 }
@@ -151,8 +153,15 @@ pub struct SensitivityContext<'a> {
 /// The default difference step of a parameter of value `value`:
 /// `1e-4 |value|`, `1e-6` at 0.
 pub fn default_step(value: f64) -> f64 {
-    if value == 0.0 { 1e-6 } else { 1e-4 * value.abs() }
+    if value == 0.0 {
+        1e-6
+    } else {
+        1e-4 * value.abs()
+    }
 }
+
+/// A difference formula's terms: (coefficient, evaluation).
+type Terms<T> = [(f64, T)];
 
 /// The derivative of `f` at `value` by central differences of step `h`,
 /// or of second-order one-sided ones where one side is not a valid car.
@@ -160,7 +169,7 @@ fn differentiate<T>(
     value: f64,
     h: f64,
     eval: &mut dyn FnMut(f64) -> Result<T, String>,
-    combine: &mut dyn FnMut(&[(f64, T)]) -> f64,
+    combine: &mut dyn FnMut(&Terms<T>) -> f64,
 ) -> Result<f64, String> {
     match (eval(value + h), eval(value - h)) {
         (Ok(p), Ok(m)) => Ok(combine(&[(0.5 / h, p), (-0.5 / h, m)])),
@@ -266,8 +275,8 @@ impl<'a> SensitivityContext<'a> {
 fn limit_unit(path: &str) -> Option<(&'static str, f64)> {
     let leaf = path.rsplit('.').next().unwrap_or(path);
     let is_limit = leaf.starts_with("max_") || leaf.starts_with("min_") || leaf.contains("limit");
-    let voltage = leaf.ends_with("voltage_v");
-    if !(is_limit || voltage) {
+    // The d-q motor's voltage limit is the DC link's voltage.
+    if !(is_limit || leaf == "dc_link_voltage_v") {
         return None;
     }
     match unit_of(path) {
@@ -326,4 +335,40 @@ pub fn sensitivities(run: &LapRun, spec: &LapSpec) -> Result<SensitivityReport, 
         time_s: clock.elapsed().as_secs_f64(),
         kkt_shift: ctx.kkt_shift(),
     })
+}
+
+impl SensitivityReport {
+    /// A ranked table of the `top` parameters whose 1 % change moves the
+    /// lap most, and the limits' prices, as Markdown.
+    pub fn to_markdown(&self, top: usize) -> String {
+        let mut out = format!(
+            "# Lap-time sensitivities\n\nLap time {:.3} s. The parameters whose 1 % increase moves the lap most \
+             (first-order, from the converged solution):\n\n\
+             | parameter | value | unit | dT/dp [s/unit] | effect of +1 % [s] |\n|---|---:|---|---:|---:|\n",
+            self.lap_time_s
+        );
+        for p in self.parameters.iter().take(top) {
+            out.push_str(&format!(
+                "| `{}` | {} | {} | {:.4e} | {:+.4} |\n",
+                p.path, p.value, p.unit, p.dt_dp, p.effect_1pct_s
+            ));
+        }
+        out.push_str("\nPrices of the limits:\n\n| limit | price |\n|---|---:|\n");
+        for l in &self.prices.limits {
+            out.push_str(&format!(
+                "| `{}` | {:.4e} s/{} |\n",
+                l.path, l.s_per_unit, l.unit
+            ));
+        }
+        if let Some(w) = self.prices.width.iter().min_by(|a, b| {
+            (a.left_s_per_m + a.right_s_per_m).total_cmp(&(b.left_s_per_m + b.right_s_per_m))
+        }) {
+            out.push_str(&format!(
+                "\nTrack width is worth most at s = {:.0} m ({:.4} s/m on the left, {:.4} s/m on the right, \
+                 per metre of width at that mesh point alone).\n",
+                w.s_m, w.left_s_per_m, w.right_s_per_m
+            ));
+        }
+        out
+    }
 }

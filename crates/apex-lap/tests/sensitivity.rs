@@ -34,7 +34,10 @@ fn solve(solver: &LapSolver, spec: &LapSpec, warm: Option<&LapRun>) -> LapRun {
 fn lap_time_with(solver: &LapSolver, run: &LapRun, path: &str, value: f64) -> f64 {
     let car = car_with(&run.prepared.car, path, value).unwrap();
     let table = toml::Table::try_from(car).unwrap();
-    solve(solver, &spec(table), Some(run)).lap.trajectory.lap_time
+    solve(solver, &spec(table), Some(run))
+        .lap
+        .trajectory
+        .lap_time
 }
 
 /// Twelve parameters over chassis, tyres, engine and generator,
@@ -69,7 +72,10 @@ fn lap_time_derivatives_match_finite_differences_of_re_solves() {
             - lap_time_with(&solver, &run, path, p.value - h))
             / (2.0 * h);
         let (effect, effect_fd) = (0.01 * p.value * p.dt_dp, 0.01 * p.value * fd);
-        println!("{path:40} dT/dp {:12.5e} fd {fd:12.5e} effect {effect:9.2e} s", p.dt_dp);
+        println!(
+            "{path:40} dT/dp {:12.5e} fd {fd:12.5e} effect {effect:9.2e} s",
+            p.dt_dp
+        );
         if effect_fd.abs() > 2e-3 {
             assert!(
                 ((p.dt_dp - fd) / fd).abs() < 0.01,
@@ -77,7 +83,10 @@ fn lap_time_derivatives_match_finite_differences_of_re_solves() {
                 p.dt_dp
             );
         } else {
-            assert!((effect - effect_fd).abs() < 2e-4, "{path}: {effect} against {effect_fd}");
+            assert!(
+                (effect - effect_fd).abs() < 2e-4,
+                "{path}: {effect} against {effect_fd}"
+            );
         }
     }
     // A limit the lap never reaches (the battery's power bound) and the
@@ -126,7 +135,10 @@ fn model_differences_are_exact_to_one_part_in_a_million() {
             (rel_t < 1e-6 || small(d1.0, rt)) && (rel_j < 1e-6 || small(d1.1, rj)),
             "{path}: {rel_t:e} {rel_j:e}"
         );
-        assert!(rel_big < 1e-5 || small(d(4.0 * h).0, d1.0), "{path}: {rel_big:e}");
+        assert!(
+            rel_big < 1e-5 || small(d(4.0 * h).0, d1.0),
+            "{path}: {rel_big:e}"
+        );
         checked += 1;
     }
     assert!(checked >= 30, "{checked} parameters checked");
@@ -157,7 +169,11 @@ fn width_prices_and_trajectory_derivatives_match_re_solves() {
         let road = |s: f64| {
             let k = nodes.partition_point(|&n| n <= s) - 1;
             #[allow(clippy::float_cmp)]
-            let mut r = if nodes[k] == s { *mesh.road_node(k) } else { *mesh.road_mid(k) };
+            let mut r = if nodes[k] == s {
+                *mesh.road_node(k)
+            } else {
+                *mesh.road_mid(k)
+            };
             if s >= s_a && s <= s_b {
                 r.w_left += delta;
             }
@@ -189,7 +205,10 @@ fn width_prices_and_trajectory_derivatives_match_re_solves() {
     let fd = (widened(delta) - widened(-delta)) / (2.0 * delta);
     println!("width price over [{s_a:.0}, {s_b:.0}] m: {predicted:e} s/m, re-solves {fd:e} s/m");
     assert!(predicted < 0.0);
-    assert!(((predicted - fd) / fd).abs() < 0.02, "{predicted} against {fd}");
+    assert!(
+        ((predicted - fd) / fd).abs() < 0.02,
+        "{predicted} against {fd}"
+    );
 
     // dx/dp of the mass: the node speeds against central differences of
     // re-solves, to 5 % of their largest change (measured: 2.2 %).
@@ -197,10 +216,20 @@ fn width_prices_and_trajectory_derivatives_match_re_solves() {
     let m = run.prepared.car.chassis.mass_kg;
     let dx = ctx.trajectory_derivative("chassis.mass_kg", m).unwrap();
     let h = 1e-3 * m;
-    let table = |v: f64| toml::Table::try_from(car_with(&run.prepared.car, "chassis.mass_kg", v).unwrap()).unwrap();
-    let (rp, rm) = (solve(&solver, &spec(table(m + h)), Some(&run)), solve(&solver, &spec(table(m - h)), Some(&run)));
+    let table = |v: f64| {
+        toml::Table::try_from(car_with(&run.prepared.car, "chassis.mass_kg", v).unwrap()).unwrap()
+    };
+    let (rp, rm) = (
+        solve(&solver, &spec(table(m + h)), Some(&run)),
+        solve(&solver, &spec(table(m - h)), Some(&run)),
+    );
     let problem = &run.lap.problem;
-    let u = problem.model().states().iter().position(|v| v.name == "u_mps").unwrap();
+    let u = problem
+        .model()
+        .states()
+        .iter()
+        .position(|v| v.name == "u_mps")
+        .unwrap();
     let (mut worst, mut largest) = (0.0f64, 0.0f64);
     for k in 0..mesh.intervals() {
         let j = problem.point_variable(problem.node_point(k), u).unwrap();
@@ -210,5 +239,8 @@ fn width_prices_and_trajectory_derivatives_match_re_solves() {
         largest = largest.max(fd.abs());
     }
     println!("du/dm: largest {largest:e} m/s/kg, worst error {worst:e}");
-    assert!(largest > 0.0 && worst < 0.05 * largest, "{worst} of {largest}");
+    assert!(
+        largest > 0.0 && worst < 0.05 * largest,
+        "{worst} of {largest}"
+    );
 }

@@ -27,9 +27,7 @@ pub use homotopy::{
     HomotopyObserver, HomotopyOptions, LapSolution, Stage, StageReport, solve_homotopy,
 };
 pub use mesh::{Frame, Mesh};
-pub use problem::{
-    LapProblem, NamedMultipliers, NlpBounds, NlpData, Probe, ProbeValue, RowKind,
-};
+pub use problem::{LapProblem, NamedMultipliers, NlpBounds, NlpData, Probe, ProbeValue, RowKind};
 pub use scheme::Scheme;
 pub use trajectory::Trajectory;
 pub use warm::{Columns, Samples};

@@ -187,6 +187,9 @@ pub struct CaseOutcome {
     /// Remarks of the runner worth keeping in the summary (e.g. "cold start:
     /// the warm start was for another mesh").
     pub notes: Vec<String>,
+    /// Lap-time sensitivities and constraint prices, when the runner was
+    /// asked for them and the solve converged.
+    pub sensitivities: Option<Arc<apex_lap::sensitivity::SensitivityReport>>,
 }
 
 impl CaseOutcome {
@@ -208,6 +211,7 @@ impl CaseOutcome {
             trajectory: None,
             warm_start: None,
             notes: Vec::new(),
+            sensitivities: None,
         }
     }
 }

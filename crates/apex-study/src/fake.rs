@@ -678,6 +678,7 @@ impl CaseRunner for FakeRunner {
             trajectory: Some(Arc::new(traj)),
             warm_start: Some(Arc::new(FakeWarmStart { speed_scale: scale })),
             notes,
+            sensitivities: None,
         }
     }
 }

@@ -25,12 +25,14 @@ pub use apex_lap::{car_from_overrides, default_car_table, settings_from_table};
 pub struct ApexRunner {
     sinks: Option<Arc<dyn SinkFactory>>,
     solver: LapSolver,
+    sensitivities: bool,
 }
 
 impl std::fmt::Debug for ApexRunner {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ApexRunner")
             .field("sinks", &self.sinks.is_some())
+            .field("sensitivities", &self.sensitivities)
             .finish()
     }
 }
@@ -45,6 +47,13 @@ impl ApexRunner {
     /// (e.g. a rerun recording).
     pub fn with_sinks(mut self, sinks: Arc<dyn SinkFactory>) -> Self {
         self.sinks = Some(sinks);
+        self
+    }
+
+    /// A runner that also computes every converged case's lap-time
+    /// sensitivities and constraint prices ([`apex_lap::sensitivity`]).
+    pub fn with_sensitivities(mut self) -> Self {
+        self.sensitivities = true;
         self
     }
 }
@@ -198,12 +207,10 @@ impl ApexRunner {
             let factory = self.sinks.as_ref()?;
             Some(Box::new(SinkObserver::new(factory.sink(case), mesh)))
         };
-        let run = self.solver.solve(
-            &lap_spec(case),
-            warm,
-            case.warm_start_from.as_deref(),
-            &mut observer,
-        );
+        let spec = lap_spec(case);
+        let run = self
+            .solver
+            .solve(&spec, warm, case.warm_start_from.as_deref(), &mut observer);
         let run = run?;
         let lap = &run.lap;
         let final_status = lap.solution.status;
@@ -223,6 +230,18 @@ impl ApexRunner {
             .warm_start()
             .map(|w| Arc::new(w) as crate::case::WarmStart);
         let prep = &run.prepared;
+        let mut notes = run.notes.clone();
+        let sensitivities = if self.sensitivities && status.is_converged() {
+            match apex_lap::sensitivity::sensitivities(&run, &spec) {
+                Ok(r) => Some(Arc::new(r)),
+                Err(e) => {
+                    notes.push(format!("no sensitivities: {e}"));
+                    None
+                }
+            }
+        } else {
+            None
+        };
         Ok(CaseOutcome {
             lap_time_s: status.is_converged().then_some(lap.trajectory.lap_time),
             status,
@@ -242,7 +261,8 @@ impl ApexRunner {
             shape: crate::shape::LapShape::of(&lap.trajectory, &prep.car, case.battery),
             trajectory: Some(Arc::new(run.lap.trajectory.clone())),
             warm_start,
-            notes: run.notes.clone(),
+            notes,
+            sensitivities,
         })
     }
 }

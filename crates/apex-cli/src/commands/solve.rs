@@ -51,6 +51,11 @@ pub struct SolveArgs {
     /// Write `trajectory.csv` into this directory.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Write the lap-time sensitivities to every numeric car parameter and
+    /// the constraint prices (track width, power, current and voltage
+    /// limits) to this JSON file.
+    #[arg(long)]
+    sensitivities: Option<PathBuf>,
 }
 
 /// The registry's models as clap's accepted values, with their descriptions.
@@ -135,14 +140,18 @@ fn check_outputs(args: &SolveArgs) -> anyhow::Result<()> {
     if let Some(dir) = &args.out {
         apex_study::check_results_dir(dir).with_context(|| format!("--out {}", dir.display()))?;
     }
-    if let Some(file) = &args.json {
+    for (flag, file) in [
+        ("--json", &args.json),
+        ("--sensitivities", &args.sensitivities),
+    ] {
+        let Some(file) = file else { continue };
         if file.is_dir() {
-            anyhow::bail!("--json {}: is a directory", file.display());
+            anyhow::bail!("{flag} {}: is a directory", file.display());
         }
         let parent = file.parent().filter(|p| !p.as_os_str().is_empty());
         if let Some(p) = parent.filter(|p| !p.is_dir()) {
             anyhow::bail!(
-                "--json {}: the directory {} does not exist",
+                "{flag} {}: the directory {} does not exist",
                 file.display(),
                 p.display()
             );
@@ -151,11 +160,39 @@ fn check_outputs(args: &SolveArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The ten largest effects of 1 % and the limits' prices.
+fn print_sensitivities(r: &apex_lap::sensitivity::SensitivityReport) {
+    println!(
+        "  sensitivities of {} parameters ({:.3} s): effect of +1 % on the lap time",
+        r.parameters.len(),
+        r.time_s
+    );
+    for p in r.parameters.iter().take(10) {
+        println!(
+            "    {:<36} {:>12} {:<6} {:+.4} s",
+            p.path,
+            format!("{}", p.value),
+            p.unit,
+            p.effect_1pct_s
+        );
+    }
+    let limits: Vec<String> = r
+        .prices
+        .limits
+        .iter()
+        .map(|l| format!("{} {:.2e} s/{}", l.path, l.s_per_unit, l.unit))
+        .collect();
+    println!("  limit prices: {}", limits.join(", "));
+}
+
 /// Runs `apex solve`.
 pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     check_outputs(&args)?;
     let case = build_case(&args)?;
-    let runner = ApexRunner::new();
+    let mut runner = ApexRunner::new();
+    if args.sensitivities.is_some() {
+        runner = runner.with_sensitivities();
+    }
     runner.validate(&case).map_err(anyhow::Error::from)?;
     let outcome = runner.run(&case, None);
 
@@ -205,6 +242,11 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
 
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&summary_json(&case, &outcome))?;
+        write_atomic(path, text.as_bytes()).map_err(anyhow::Error::from)?;
+    }
+    if let (Some(path), Some(report)) = (&args.sensitivities, &outcome.sensitivities) {
+        print_sensitivities(report);
+        let text = serde_json::to_string_pretty(report.as_ref())?;
         write_atomic(path, text.as_bytes()).map_err(anyhow::Error::from)?;
     }
     if let (Some(dir), Some(traj)) = (&args.out, &outcome.trajectory) {

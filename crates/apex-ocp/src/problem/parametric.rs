@@ -340,6 +340,7 @@ impl LapProblem {
             g_lower: vec![0.0; self.rows.len()],
             g_upper: vec![0.0; self.rows.len()],
         };
+        #[allow(clippy::needless_range_loop)] // five arrays indexed alike
         for j in 0..n {
             #[allow(clippy::float_cmp)]
             if own.x_lower[j] == own.x_upper[j] {
