@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod overrides;
+pub mod sensitivity;
 pub mod strategy;
 
 use std::path::PathBuf;

@@ -679,6 +679,7 @@ impl CaseRunner for FakeRunner {
             energy: None,
             warm_start: Some(Arc::new(FakeWarmStart { speed_scale: scale })),
             notes,
+            sensitivities: None,
         }
     }
 }
