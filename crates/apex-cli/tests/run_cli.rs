@@ -178,3 +178,62 @@ fn an_out_that_cannot_be_a_directory_is_rejected_before_the_run() {
         );
     }
 }
+
+/// `[output] sensitivities = true`: every solved case gets the JSON of
+/// `apex solve --sensitivities` and its ranked table, and a resumed run
+/// keeps them.
+#[test]
+fn output_sensitivities_are_written_per_case_and_kept_on_resume() {
+    let s = Scratch::new("sens");
+    let track = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tracks/handling.toml");
+    let text = format!(
+        "[experiment]\nname = \"sens\"\n[track]\npath = {track:?}\n[mesh]\nds_m = 20.0\n\
+         [model]\nname = \"pm\"\n[output]\nsensitivities = true\n\
+         [[case]]\nname = \"heavy\"\ncar.chassis.mass_kg = 1400.0\n",
+        track = track.to_string_lossy()
+    );
+    let dir = s.manifest(&text);
+    let o = apex(&["run", "m.toml", "--quiet", "--threads", "2"], dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let mut written = Vec::new();
+    for case in ["baseline", "heavy"] {
+        let case_dir = dir.join("results/sens/cases").join(case);
+        let json = std::fs::read_to_string(case_dir.join("sensitivities.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let record: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(case_dir.join("result.json")).unwrap())
+                .unwrap();
+        let lap = v["lap_time_s"].as_f64().unwrap();
+        let recorded = record["lap_time_s"].as_f64().unwrap();
+        assert!((lap - recorded).abs() < 1e-9, "{case}: {lap} vs {recorded}");
+        assert!(
+            v["parameters"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|p| p["path"] == "chassis.mass_kg"
+                    && p["dT_dp"].as_f64().is_some_and(|d| d > 0.0)),
+            "{case}: a heavier car is slower: {json}"
+        );
+        let md = std::fs::read_to_string(case_dir.join("sensitivities.md")).unwrap();
+        assert!(md.starts_with("# Lap-time sensitivities"), "{md}");
+        written.push(json);
+    }
+
+    // Resuming a finished run solves nothing and keeps the files.
+    let o = apex(&["run", "m.toml", "--quiet", "--resume"], dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for (case, json) in ["baseline", "heavy"].iter().zip(&written) {
+        let path = dir
+            .join("results/sens/cases")
+            .join(case)
+            .join("sensitivities.json");
+        assert_eq!(&std::fs::read_to_string(path).unwrap(), json);
+    }
+
+    // Unknown fields of [output] are errors naming the line.
+    let dir = s.manifest(&text.replace("sensitivities = true", "sensitivity = true"));
+    let o = apex(&["run", "m.toml", "--fake"], dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("m.toml:10:1"), "{}", stderr(&o));
+}

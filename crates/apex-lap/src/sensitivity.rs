@@ -22,14 +22,14 @@ use apex_ocp::{LapProblem, NlpData, Probe};
 use crate::{LapRun, LapSpec};
 
 /// The sensitivity of the optimum to one car parameter.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ParameterSensitivity {
     /// The car file's path of the field (`chassis.mass_kg`).
     pub path: String,
     /// Its value.
     pub value: f64,
     /// Its unit (from the field name's suffix; `-` when dimensionless or unknown).
-    pub unit: &'static str,
+    pub unit: String,
     /// `dT*/dp`, the lap time's derivative \[s per unit\].
     #[serde(rename = "dT_dp")]
     pub dt_dp: f64,
@@ -41,7 +41,7 @@ pub struct ParameterSensitivity {
 }
 
 /// The price of track width at one point of the mesh.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WidthPrice {
     /// Arc length \[m\].
     pub s_m: f64,
@@ -53,18 +53,18 @@ pub struct WidthPrice {
 }
 
 /// The price of a limit of the car, in its engineering unit.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LimitPrice {
     /// The car file's path of the limit.
     pub path: String,
     /// The unit the price is per (`kW`, `A`, `V`).
-    pub unit: &'static str,
+    pub unit: String,
     /// `dT/dp` per unit \[s per unit\] (negative: a higher limit is faster).
     pub s_per_unit: f64,
 }
 
 /// Constraint prices of a solve.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Prices {
     /// Track width, point by point (nodes and, with Hermite-Simpson, midpoints).
     pub width: Vec<WidthPrice>,
@@ -73,7 +73,7 @@ pub struct Prices {
 }
 
 /// The sensitivities of one converged solve.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SensitivityReport {
     /// The lap time `T` \[s\].
     pub lap_time_s: f64,
@@ -299,7 +299,7 @@ pub fn sensitivities(run: &LapRun, spec: &LapSpec) -> Result<SensitivityReport, 
             .parameter(&probe, &path, value, default_step(value))
             .map_err(|e| format!("{path}: {e}"))?;
         parameters.push(ParameterSensitivity {
-            unit: unit_of(&path),
+            unit: unit_of(&path).to_string(),
             effect_1pct_s: 0.01 * value * dt,
             path,
             value,
@@ -313,7 +313,7 @@ pub fn sensitivities(run: &LapRun, spec: &LapSpec) -> Result<SensitivityReport, 
             let (unit, per) = limit_unit(&p.path)?;
             Some(LimitPrice {
                 path: p.path.clone(),
-                unit,
+                unit: unit.to_string(),
                 s_per_unit: p.dt_dp * per,
             })
         })

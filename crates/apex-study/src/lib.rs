@@ -75,6 +75,9 @@
 //! type = "ConstantEfficiency"    # a new variant replaces the table: give all its fields
 //! efficiency = 0.95
 //!
+//! [output]                       # optional result files
+//! sensitivities = true           # each case's lap-time sensitivities (default false)
+//!
 //! [[case]]                       # explicit cases, each the top level plus overrides
 //! name = "battery-off"           # required, unique; letters, digits, - _ . =
 //! description = "..."
@@ -89,6 +92,11 @@
 //! warm_start = true
 //! "car.battery.max_discharge_current_a" = [50, 100, 150]
 //! ```
+//!
+//! `[output] sensitivities = true` has the runner compute the lap-time
+//! sensitivities of every converged case (baseline, explicit cases and
+//! ensemble members) and the writers put `cases/<case>/sensitivities.json`
+//! and `sensitivities.md` beside its trajectory.
 //!
 //! Parameter paths: `track.path`, `mesh.ds_m`, `mesh.scheme`,
 //! `model.name`, `model.battery`, `model.homotopy`, `solver.<option>` and

@@ -40,6 +40,18 @@ pub(crate) struct RawManifest {
     pub case: Vec<RawCase>,
     #[serde(default)]
     pub ensemble: Option<Value>,
+    #[serde(default)]
+    pub output: RawOutput,
+}
+
+/// `[output]`: optional result files beyond the trajectory and the record.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawOutput {
+    /// Compute each case's lap-time sensitivities and write
+    /// `cases/<case>/sensitivities.json` and `sensitivities.md`.
+    #[serde(default)]
+    pub sensitivities: bool,
 }
 
 #[derive(Debug, Deserialize)]

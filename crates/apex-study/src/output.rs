@@ -6,6 +6,7 @@
 //! <out>/summary.json, summary.md, manifest.toml (a copy of the manifest)
 //! <out>/plots/*.png, *.svg              figures over cases and ensembles
 //! <out>/cases/<case>/trajectory.csv     Trajectory::write_csv (spec/outputs.md)
+//! <out>/cases/<case>/sensitivities.json, sensitivities.md   with `[output] sensitivities`
 //! <out>/cases/<case>/*.png, *.svg       per-case figures
 //! ```
 //!
@@ -186,6 +187,7 @@ fn write_tree(study: &Study, report: &RunReport, dir: &Path) -> Result<Summary, 
         if let Some(bytes) = trajectory_bytes(&planned.case, outcome, dir)? {
             write_atomic(&dir.join(trajectory_path(&planned.case.name)), &bytes)?;
         }
+        write_sensitivities(&case_dir, outcome)?;
     }
     write_figures_and_summary(study, report, dir)
 }
@@ -214,6 +216,31 @@ pub(crate) fn trajectory_bytes(
         .map_err(|e| StudyError::io("formatting", dir.join(trajectory_path(&c.name)), e))?;
     Ok(Some(bytes))
 }
+
+/// `cases/<case>/sensitivities.json` (as `apex solve --sensitivities`
+/// writes it) and `sensitivities.md` (the ranked table) of an outcome with
+/// sensitivities; nothing otherwise.
+pub(crate) fn write_sensitivities(
+    case_dir: &Path,
+    outcome: &crate::case::CaseOutcome,
+) -> Result<(), StudyError> {
+    let Some(report) = &outcome.sensitivities else {
+        return Ok(());
+    };
+    let path = case_dir.join(SENSITIVITIES_JSON);
+    let json = serde_json::to_string_pretty(report.as_ref())
+        .map_err(|e| StudyError::io("formatting", &path, std::io::Error::other(e)))?;
+    write_atomic(&path, json.as_bytes())?;
+    let md = report.to_markdown(SENSITIVITIES_TOP);
+    write_atomic(&case_dir.join(SENSITIVITIES_MD), md.as_bytes())
+}
+
+/// File names of a case's sensitivities, in `cases/<case>/`.
+pub const SENSITIVITIES_JSON: &str = "sensitivities.json";
+/// The ranked table of a case's sensitivities, in `cases/<case>/`.
+pub const SENSITIVITIES_MD: &str = "sensitivities.md";
+/// Rows of the ranked table in `sensitivities.md`.
+const SENSITIVITIES_TOP: usize = 20;
 
 /// The figures, `manifest.toml`, `summary.md` and `summary.json` of a run
 /// under `dir` (whose `cases/<case>/` directories exist); `summary.json`

@@ -11,6 +11,8 @@
 //! <out>/manifest.toml                 a copy of the manifest
 //! <out>/cases/<case>/result.json      the case's outcome (CaseRecord), written when it ends
 //! <out>/cases/<case>/trajectory.csv   its trajectory (before result.json)
+//! <out>/cases/<case>/sensitivities.json, sensitivities.md
+//!                                     with `[output] sensitivities` (before result.json)
 //! <out>/runs/<run|shard-I-of-N>.json  wall time, threads and runner of each invocation
 //! <out>/summary.json, summary.md, plots/, cases/<case>/*.png|svg
 //!                                     built from the files above by assemble()
@@ -43,11 +45,15 @@ use serde::{Deserialize, Serialize};
 use crate::case::{CaseOutcome, StageOutcome, Status};
 use crate::error::StudyError;
 use crate::execute::{CaseSink, RunReport};
-use crate::output::{results_dir, sync_dir, trajectory_bytes, write_atomic};
+use crate::output::{
+    SENSITIVITIES_JSON, SENSITIVITIES_MD, results_dir, sync_dir, trajectory_bytes, write_atomic,
+    write_sensitivities,
+};
 use crate::shape::LapShape;
 use crate::shard::Shard;
 use crate::study::{Role, Study};
 use crate::summary::{Summary, trajectory_path};
+use apex_lap::sensitivity::SensitivityReport;
 
 /// The file that makes a directory an apex result directory.
 pub const MARKER: &str = "apex-run.json";
@@ -1107,6 +1113,7 @@ impl Store {
                 let _ = fs::remove_file(&traj_path);
             }
         }
+        write_sensitivities(&case_dir, outcome)?;
         write_atomic(&case_dir.join(RECORD), &to_json(&record))?;
         sync_dir(&case_dir);
         Ok(())
@@ -1340,10 +1347,23 @@ pub fn assemble(study: &Study, dir: &Path) -> Result<Summary, StudyError> {
             }
         }
         if j != i {
+            outcome.sensitivities = outcomes[j].sensitivities.clone();
             let case_dir = dir.join("cases").join(&planned.case.name);
             fs::create_dir_all(&case_dir).map_err(|e| StudyError::io("creating", &case_dir, e))?;
             if let Some(bytes) = trajectory_bytes(&planned.case, &outcome, &dir)? {
                 write_atomic(&dir.join(trajectory_path(&planned.case.name)), &bytes)?;
+            }
+            write_sensitivities(&case_dir, &outcome)?;
+        } else if records[j].is_some() {
+            let path = dir
+                .join("cases")
+                .join(&planned.case.name)
+                .join(SENSITIVITIES_JSON);
+            match read_json::<SensitivityReport>(&path) {
+                Ok(report) => outcome.sensitivities = report.map(Arc::new),
+                Err(m) => outcome
+                    .notes
+                    .push(format!("{SENSITIVITIES_JSON} ignored: {m}")),
             }
         }
         outcomes.push(outcome);
@@ -1436,6 +1456,11 @@ pub fn import(into: &Path, from: &Path) -> Result<usize, StudyError> {
             let bytes = fs::read(from.join(&t.file))
                 .map_err(|e| StudyError::io("reading", from.join(&t.file), e))?;
             write_atomic(&into.join(&t.file), &bytes)?;
+        }
+        for name in [SENSITIVITIES_JSON, SENSITIVITIES_MD] {
+            if let Ok(bytes) = fs::read(src.join(name)) {
+                write_atomic(&dst.join(name), &bytes)?;
+            }
         }
         let bytes = fs::read(src.join(RECORD))
             .map_err(|e| StudyError::io("reading", src.join(RECORD), e))?;

@@ -99,6 +99,9 @@ pub struct Study {
     pub cases: Vec<PlannedCase>,
     /// The ensembles.
     pub ensembles: Vec<Ensemble>,
+    /// `[output] sensitivities`: the runner computes every case's lap-time
+    /// sensitivities and the writers put them beside its trajectory.
+    pub sensitivities: bool,
     source: Source,
 }
 
@@ -393,6 +396,7 @@ impl Builder {
             manifest: path.to_path_buf(),
             cases: self.cases,
             ensembles: self.ensembles,
+            sensitivities: raw.output.sensitivities,
             source: self.source,
         })
     }

@@ -165,8 +165,16 @@ fn each_class_of_error_names_the_field() {
             "m.toml:9:1: mesh.dsm: unknown field `dsm`, expected `ds_m` or `scheme`",
         ),
         (
-            format!("{BASE}[output]\nx = 1\n"),
-            "m.toml:12:2: output: unknown field `output`",
+            format!("{BASE}[outputs]\nx = 1\n"),
+            "m.toml:12:2: outputs: unknown field `outputs`",
+        ),
+        (
+            format!("{BASE}[output]\nsensitivity = true\n"),
+            "m.toml:13:1: output.sensitivity: unknown field `sensitivity`, expected `sensitivities`",
+        ),
+        (
+            format!("{BASE}[output]\nsensitivities = 1\n"),
+            "m.toml:13:17: output.sensitivities: invalid type",
         ),
         (
             format!("{BASE}[[case]]\nname = \"x\"\nmodle.battery = \"off\"\n"),

@@ -68,7 +68,7 @@ fn parse_shard(s: &str) -> Result<Shard, String> {
 pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     let study = Study::load(&args.manifest)?;
     let (sinks, recorder) = sinks(&args)?;
-    let runner = runner(&args, sinks)?;
+    let runner = runner(&args, sinks, study.sensitivities)?;
     study.validate(runner.as_ref())?;
     let out = args
         .out
@@ -205,6 +205,7 @@ pub(crate) fn shell_word(s: &str) -> String {
 fn runner(
     args: &RunArgs,
     sinks: Option<Arc<dyn SinkFactory>>,
+    sensitivities: bool,
 ) -> anyhow::Result<Box<dyn CaseRunner>> {
     if args.fake {
         let mut fake =
@@ -217,6 +218,9 @@ fn runner(
     let mut runner = ApexRunner::new();
     if let Some(s) = sinks {
         runner = runner.with_sinks(s);
+    }
+    if sensitivities {
+        runner = runner.with_sensitivities();
     }
     Ok(Box::new(runner))
 }
