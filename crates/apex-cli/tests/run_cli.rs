@@ -217,6 +217,12 @@ fn output_sensitivities_are_written_per_case_and_kept_on_resume() {
         );
         let md = std::fs::read_to_string(case_dir.join("sensitivities.md")).unwrap();
         assert!(md.starts_with("# Lap-time sensitivities"), "{md}");
+        for figure in ["width-price", "width-price-map"] {
+            for ext in ["png", "svg"] {
+                let path = case_dir.join(format!("{figure}.{ext}"));
+                assert!(path.is_file(), "{} is missing", path.display());
+            }
+        }
         written.push(json);
     }
 

@@ -1,4 +1,5 @@
-//! The optimal path on the track map, coloured by speed (paper figure 4).
+//! The optimal path on the track map, coloured by speed (paper figure 4)
+//! or by another quantity along it (the width prices).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -10,11 +11,13 @@ use super::style::{Ctx, FAMILY, Figure, LABEL, TICK, TITLE, draw_polyline, tick,
 /// A polyline on the map \[m\].
 type Line = Vec<(f64, f64)>;
 
-/// The car's path, its speed, and the track edges when they can be rebuilt.
+/// The car's path, the quantity it is coloured by (speed unless replaced),
+/// and the track edges when they can be rebuilt.
 pub(crate) struct TrackMap {
     pub title: String,
     pub path: Vec<(f64, f64)>,
-    pub speed: Vec<f64>,
+    pub colour: Vec<f64>,
+    pub colour_label: String,
     pub edges: Option<(Line, Line)>,
 }
 
@@ -31,7 +34,8 @@ impl TrackMap {
         Some(Self {
             title,
             path: x.iter().copied().zip(y.iter().copied()).collect(),
-            speed: u.to_vec(),
+            colour: u.to_vec(),
+            colour_label: "speed u [m/s]".into(),
             edges: edges(traj),
         })
     }
@@ -146,7 +150,7 @@ impl Figure for TrackMap {
             }
         }
         let (umin, umax) = self
-            .speed
+            .colour
             .iter()
             .filter(|u| u.is_finite())
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &u| {
@@ -161,7 +165,7 @@ impl Figure for TrackMap {
         chart
             .draw_series((0..n).map(|k| {
                 let (a, b) = (self.path[k], self.path[(k + 1) % n]);
-                let u = 0.5 * (self.speed[k] + self.speed[(k + 1) % n]);
+                let u = 0.5 * (self.colour[k] + self.colour[(k + 1) % n]);
                 let c = viridis((u - umin) / (umax - umin));
                 PathElement::new(vec![a, b], c.stroke_width(5))
             }))
@@ -193,7 +197,7 @@ impl Figure for TrackMap {
             .disable_x_mesh()
             .disable_y_mesh()
             .x_labels(0)
-            .y_desc("speed u [m/s]")
+            .y_desc(self.colour_label.as_str())
             .y_label_formatter(&tick)
             .label_style((FAMILY, TICK))
             .axis_desc_style((FAMILY, LABEL))

@@ -9,6 +9,8 @@
 //!   (figure 4); `cases/<case>/power`: engine, battery and motor power
 //!   (figure 6); `cases/<case>/adherence`: lateral over normal force against
 //!   longitudinal over normal force per axle (figure 7);
+//! - `cases/<case>/width-price`, `width-price-map`: with sensitivities, the
+//!   lap time per metre of track width against s and on the map;
 //! - `plots/<ensemble>-<parameter>`: lap time against each swept or sampled
 //!   parameter; `plots/<ensemble>-mesh`: lap time and solve time against
 //!   the mesh step; `plots/<ensemble>-histogram`: lap times of a Monte
@@ -25,6 +27,7 @@
 
 mod map;
 mod panels;
+mod prices;
 mod strategy;
 mod style;
 
@@ -105,6 +108,15 @@ pub fn render_all(study: &Study, report: &RunReport, dir: &Path) -> (Vec<String>
                 &case_label(study, report, i),
                 t,
             );
+            if let Some(r) = report.outcomes[i].sensitivities.as_deref() {
+                prices::width_prices(
+                    &mut out,
+                    &study.cases[i].case.name,
+                    &case_label(study, report, i),
+                    t,
+                    r,
+                );
+            }
         }
     }
     for e in 0..study.ensembles.len() {
