@@ -189,7 +189,8 @@ fn output_sensitivities_are_written_per_case_and_kept_on_resume() {
     let text = format!(
         "[experiment]\nname = \"sens\"\n[track]\npath = {track:?}\n[mesh]\nds_m = 20.0\n\
          [model]\nname = \"pm\"\n[output]\nsensitivities = true\n\
-         [[case]]\nname = \"heavy\"\ncar.chassis.mass_kg = 1400.0\n",
+         [[case]]\nname = \"heavy\"\ncar.chassis.mass_kg = 1400.0\n\
+         [[ensemble]]\nkind = \"grid\"\nname = \"mass\"\n\"car.chassis.mass_kg\" = [1000, 1100]\n",
         track = track.to_string_lossy()
     );
     let dir = s.manifest(&text);
@@ -226,6 +227,48 @@ fn output_sensitivities_are_written_per_case_and_kept_on_resume() {
         written.push(json);
     }
 
+    // Grid members: the first-order prediction from the baseline's
+    // sensitivities, recomputed here from sensitivities.json.
+    let base: serde_json::Value = serde_json::from_str(&written[0]).unwrap();
+    let mass = base["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["path"] == "chassis.mass_kg")
+        .unwrap();
+    let (t0, m0, dt_dm) = (
+        base["lap_time_s"].as_f64().unwrap(),
+        mass["value"].as_f64().unwrap(),
+        mass["dT_dp"].as_f64().unwrap(),
+    );
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("results/sens/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let members: Vec<&serde_json::Value> = summary["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["role"] == "member")
+        .collect();
+    assert_eq!(members.len(), 2);
+    for c in members {
+        let m = c["parameters"][0]["value"].as_f64().unwrap();
+        let predicted = c["predicted_lap_time_s"].as_f64().unwrap();
+        assert!((predicted - (t0 + dt_dm * (m - m0))).abs() < 1e-9, "{c}");
+        let error = c["prediction_error_s"].as_f64().unwrap();
+        assert!(
+            (error - (c["lap_time_s"].as_f64().unwrap() - predicted)).abs() < 1e-12,
+            "{c}"
+        );
+        // 50 kg from the baseline: the prediction's error is a few per cent
+        // of the change (2.1 % and 1.5 % measured at 1000 and 1100 kg).
+        assert!(error.abs() < 0.05 * (predicted - t0).abs(), "{c}");
+    }
+    let md = std::fs::read_to_string(dir.join("results/sens/summary.md")).unwrap();
+    assert!(md.contains("### mass: first-order predictions"), "{md}");
+    assert!(md.contains("| predicted [s] | error [s] |"), "{md}");
+
     // Resuming a finished run solves nothing and keeps the files.
     let o = apex(&["run", "m.toml", "--quiet", "--resume"], dir);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -242,4 +285,5 @@ fn output_sensitivities_are_written_per_case_and_kept_on_resume() {
     let o = apex(&["run", "m.toml", "--fake"], dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("m.toml:10:1"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("unknown field `sensitivity`"), "{}", stderr(&o));
 }

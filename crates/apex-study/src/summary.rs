@@ -12,8 +12,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::case::StageOutcome;
 use crate::delta::{DeltaSummary, Stretch, delta_time};
+use crate::ensemble::EnsembleKind;
 use crate::execute::RunReport;
-use crate::study::{Role, Study};
+use crate::study::{PlannedCase, Role, Study};
 
 /// Everything `summary.json` holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -84,6 +85,28 @@ pub struct ZigZag {
     /// As [`apex_ocp::Trajectory::control_zigzag`] defines it (about 0 for a
     /// smooth control, 1 for one alternating sample by sample).
     pub value: f64,
+}
+
+/// A grid member's lap time predicted from its reference's sensitivities,
+/// `T0 + sum dT/dp (p - p0)` over the member's `car.*` parameters; `None`
+/// for other cases, or when a varied parameter has no sensitivity.
+fn first_order_prediction(study: &Study, report: &RunReport, planned: &PlannedCase) -> Option<f64> {
+    let Role::Member(e) = planned.role else {
+        return None;
+    };
+    if study.ensembles[e].kind != EnsembleKind::Grid {
+        return None;
+    }
+    let sens = report.outcomes[planned.reference?]
+        .sensitivities
+        .as_deref()?;
+    let mut t = sens.lap_time_s;
+    for (path, value) in &planned.parameters {
+        let car_path = path.strip_prefix("car.")?;
+        let p = sens.parameters.iter().find(|q| q.path == car_path)?;
+        t += p.dt_dp * (crate::manifest::number(value)? - p.value);
+    }
+    Some(t)
 }
 
 /// One row of the summary.
@@ -161,6 +184,13 @@ pub struct CaseSummary {
     /// on the baseline's track, see [`crate::delta`]).
     #[serde(default)]
     pub delta_time: Option<DeltaSummary>,
+    /// Grid members whose reference has sensitivities: the first-order
+    /// prediction `T0 + sum dT/dp (p - p0)` of the lap time \[s\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predicted_lap_time_s: Option<f64>,
+    /// The lap time minus that prediction \[s\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prediction_error_s: Option<f64>,
     /// Remarks of the runner.
     pub notes: Vec<String>,
 }
@@ -238,6 +268,7 @@ impl Summary {
                     .and_then(|r| report.outcomes[r].lap_time_s);
                 let delta_s = outcome.lap_time_s.zip(reference_lap).map(|(t, r)| t - r);
                 let delta_pct = delta_s.zip(reference_lap).map(|(d, r)| 100.0 * d / r);
+                let predicted = first_order_prediction(study, report, planned);
                 CaseSummary {
                     name: c.name.clone(),
                     role: match planned.role {
@@ -302,6 +333,8 @@ impl Summary {
                         .as_ref()
                         .map(|_| trajectory_path(&c.name)),
                     delta_time: delta_of.get(&c.name).cloned(),
+                    predicted_lap_time_s: predicted,
+                    prediction_error_s: outcome.lap_time_s.zip(predicted).map(|(t, p)| t - p),
                     notes: outcome.notes.clone(),
                 }
             })
@@ -483,6 +516,7 @@ impl Summary {
                     opt(e.max_lap_time_s, 3)
                 );
             }
+            self.prediction_tables(&mut md);
         }
         if !self.plots.is_empty() {
             let _ = writeln!(md, "\n## Plots\n");
@@ -501,6 +535,50 @@ impl Summary {
 }
 
 impl Summary {
+    /// Per grid ensemble whose reference has sensitivities: each member's
+    /// lap time beside its first-order prediction and the difference.
+    fn prediction_tables(&self, md: &mut String) {
+        for e in &self.ensembles {
+            let rows: Vec<&CaseSummary> = self
+                .cases
+                .iter()
+                .filter(|c| {
+                    c.ensemble.as_deref() == Some(&e.name) && c.predicted_lap_time_s.is_some()
+                })
+                .collect();
+            if rows.is_empty() {
+                continue;
+            }
+            let _ = writeln!(
+                md,
+                "\n### {}: first-order predictions from `{}`'s sensitivities\n\n\
+                 `T0 + sum dT/dp (p - p0)`; error = lap time - prediction.\n",
+                e.name, e.reference
+            );
+            let _ = writeln!(
+                md,
+                "| member | parameters | lap time [s] | predicted [s] | error [s] |"
+            );
+            let _ = writeln!(md, "|---|---|---:|---:|---:|");
+            for c in rows {
+                let params: Vec<String> = c
+                    .parameters
+                    .iter()
+                    .map(|p| format!("{} = {}", p.path, p.value))
+                    .collect();
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} | {} |",
+                    c.name,
+                    params.join(", "),
+                    opt(c.lap_time_s, 3),
+                    opt(c.predicted_lap_time_s, 3),
+                    opt(c.prediction_error_s, 3)
+                );
+            }
+        }
+    }
+
     /// The "Where the cases gain and lose time" section: per compared case,
     /// the stretches of the lap over which its running time difference to
     /// the baseline falls and rises most.
