@@ -285,5 +285,9 @@ fn output_sensitivities_are_written_per_case_and_kept_on_resume() {
     let o = apex(&["run", "m.toml", "--fake"], dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("m.toml:10:1"), "{}", stderr(&o));
-    assert!(stderr(&o).contains("unknown field `sensitivity`"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("unknown field `sensitivity`"),
+        "{}",
+        stderr(&o)
+    );
 }
