@@ -280,6 +280,16 @@ fn output_sensitivities_are_written_per_case_and_kept_on_resume() {
         assert_eq!(&std::fs::read_to_string(path).unwrap(), json);
     }
 
+    // Turning sensitivities off changes the experiment: no resume over it.
+    let dir = s.manifest(&text.replace("sensitivities = true", "sensitivities = false"));
+    let o = apex(&["run", "m.toml", "--quiet", "--resume"], dir);
+    assert_ne!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("output.sensitivities"),
+        "{}",
+        stderr(&o)
+    );
+
     // Unknown fields of [output] are errors naming the line.
     let dir = s.manifest(&text.replace("sensitivities = true", "sensitivity = true"));
     let o = apex(&["run", "m.toml", "--fake"], dir);

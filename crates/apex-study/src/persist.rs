@@ -491,6 +491,11 @@ pub fn resolve(study: &Study) -> Resolved {
         format!("experiment.notes = {:?}", study.notes),
         format!("experiment.baseline = {:?}", study.baseline().case.name),
     ];
+    // Only when on, so that hashes of results written before `[output]`
+    // existed still match; a resume that turns it on is refused.
+    if study.sensitivities {
+        experiment.push("output.sensitivities = true".to_string());
+    }
     if let Some(p) = &study.published {
         experiment.push(format!("experiment.published.source = {:?}", p.source));
         for (case, t) in &p.lap_time_s {
