@@ -72,6 +72,10 @@ pub(crate) fn viridis(t: f64) -> RGBColor {
 /// large or small magnitudes.
 pub(crate) fn tick(v: &f64) -> String {
     let a = v.abs();
+    if a < 1e-12 {
+        // The tick at zero of an axis whose steps do not add up exactly.
+        return "0".to_string();
+    }
     if !v.is_finite() || (a != 0.0 && !(1e-3..1e7).contains(&a)) {
         return format!("{v:.2e}");
     }
@@ -210,6 +214,7 @@ mod tests {
         assert_eq!(tick(&0.1234567), "0.1235");
         assert_eq!(tick(&125000.0), "125000");
         assert_eq!(tick(&1e-5), "1.00e-5");
+        assert_eq!(tick(&-2.78e-17), "0");
     }
 
     #[test]
