@@ -356,6 +356,35 @@ impl std::fmt::Debug for LapProblem {
 pub type GuessFn<'a> = dyn Fn(f64, &RoadPoint, &mut [f64]) + Sync + 'a;
 
 impl LapProblem {
+    /// The value of constraint row `row` at `x` with point outputs `y`
+    /// (the layout of the cache: `ny` outputs per point).
+    fn row_value(&self, row: &RowKind, x: &[f64], y: &[f64]) -> f64 {
+        let d = self.d;
+        match *row {
+            RowKind::Defect { defect, state } => {
+                let def = &self.tables.defects[defect];
+                let vi = d
+                    .state_slot(state)
+                    .expect("defect rows exclude the time state");
+                let lin: f64 = def.states.iter().map(|&(off, c)| c * x[off + vi]).sum();
+                let pts: f64 = def
+                    .points
+                    .iter()
+                    .map(|&(p, beta)| beta * y[p * d.ny + state])
+                    .sum();
+                lin + pts / self.state_scale[state]
+            }
+            RowKind::Path { point, index } => {
+                y[point * d.ny + d.nx + index] / self.path_scale[index]
+            }
+            RowKind::Periodic { state } => self
+                .periodic_terms(state)
+                .iter()
+                .map(|&(v, c)| c * x[v])
+                .sum(),
+        }
+    }
+
     /// Collocates `model` on `mesh` with `scheme`, starting from `guess`.
     pub fn new(
         model: Arc<dyn VehicleModel>,
@@ -1161,33 +1190,10 @@ impl Nlp for LapProblem {
     fn constraints(&self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
         let mut cache = self.cache.lock().expect("cache lock");
         self.evaluate_values(x, &mut cache)?;
-        let d = self.d;
         let y = &cache.y;
-        g.par_iter_mut().zip(&self.rows).for_each(|(gr, row)| {
-            *gr = match *row {
-                RowKind::Defect { defect, state } => {
-                    let def = &self.tables.defects[defect];
-                    let vi = d
-                        .state_slot(state)
-                        .expect("defect rows exclude the time state");
-                    let lin: f64 = def.states.iter().map(|&(off, c)| c * x[off + vi]).sum();
-                    let pts: f64 = def
-                        .points
-                        .iter()
-                        .map(|&(p, beta)| beta * y[p * d.ny + state])
-                        .sum();
-                    lin + pts / self.state_scale[state]
-                }
-                RowKind::Path { point, index } => {
-                    y[point * d.ny + d.nx + index] / self.path_scale[index]
-                }
-                RowKind::Periodic { state } => self
-                    .periodic_terms(state)
-                    .iter()
-                    .map(|&(v, c)| c * x[v])
-                    .sum(),
-            };
-        });
+        g.par_iter_mut()
+            .zip(&self.rows)
+            .for_each(|(gr, row)| *gr = self.row_value(row, x, y));
         Ok(())
     }
 

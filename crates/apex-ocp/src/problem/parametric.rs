@@ -262,30 +262,9 @@ impl LapProblem {
 
     /// The constraint values at `x` from the point outputs `y`.
     fn constraints_from(&self, x: &[f64], y: &[f64]) -> Vec<f64> {
-        let d = self.d;
         self.rows
             .iter()
-            .map(|row| match *row {
-                RowKind::Defect { defect, state } => {
-                    let def = &self.tables.defects[defect];
-                    let vi = d.state_slot(state).expect("no time defects");
-                    let lin: f64 = def.states.iter().map(|&(off, c)| c * x[off + vi]).sum();
-                    let pts: f64 = def
-                        .points
-                        .iter()
-                        .map(|&(p, beta)| beta * y[p * d.ny + state])
-                        .sum();
-                    lin + pts / self.state_scale[state]
-                }
-                RowKind::Path { point, index } => {
-                    y[point * d.ny + d.nx + index] / self.path_scale[index]
-                }
-                RowKind::Periodic { state } => self
-                    .periodic_terms(state)
-                    .iter()
-                    .map(|&(v, c)| c * x[v])
-                    .sum(),
-            })
+            .map(|row| self.row_value(row, x, y))
             .collect()
     }
 
