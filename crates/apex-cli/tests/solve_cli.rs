@@ -270,3 +270,38 @@ fn a_stint_with_a_budget_reports_its_laps_charge_and_price() {
     assert!(header.split(',').any(|c| c == "lap"), "{header}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_budget_no_lap_can_meet_claims_no_lap_time() {
+    // 10 kJ of engine energy for a lap of the handling circuit: the solver
+    // stops without a solution, and apex says so (exit 1, no lap time).
+    let dir = scratch("starved");
+    let json = dir.join("solve.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_apex"))
+        .args([
+            "solve",
+            "--track",
+            "tracks/handling.toml",
+            "--ds",
+            "20",
+            "--scheme",
+            "trapezoidal",
+            "--engine-energy-per-lap-mj",
+            "0.01",
+            "--json",
+            json.to_str().unwrap(),
+        ])
+        .current_dir(workspace())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert!(
+        !text(&o.stdout).contains("\nlap time "),
+        "{}",
+        text(&o.stdout)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_ne!(v["status"], "converged");
+    assert!(v["lap_time_s"].is_null(), "{v}");
+}
