@@ -30,6 +30,25 @@ fn apex(extra: &[&str]) -> Output {
         .expect("the apex binary runs")
 }
 
+/// The full model on the handling circuit, trapezoidal at 20 m (a strategy
+/// solve of about a second), with `extra` options.
+fn apex_strategy(extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_apex"))
+        .args([
+            "solve",
+            "--track",
+            "tracks/handling.toml",
+            "--ds",
+            "20",
+            "--scheme",
+            "trapezoidal",
+        ])
+        .args(extra)
+        .current_dir(workspace())
+        .output()
+        .expect("the apex binary runs")
+}
+
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
@@ -218,29 +237,18 @@ fn a_stint_with_a_budget_reports_its_laps_charge_and_price() {
     let dir = scratch("stint");
     let json = dir.join("solve.json");
     let out = dir.join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_apex"))
-        .args([
-            "solve",
-            "--track",
-            "tracks/handling.toml",
-            "--ds",
-            "20",
-            "--scheme",
-            "trapezoidal",
-            "--laps",
-            "2",
-            "--soc-end",
-            "free",
-            "--engine-energy-per-lap-mj",
-            "8",
-            "--json",
-            json.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .current_dir(workspace())
-        .output()
-        .unwrap();
+    let o = apex_strategy(&[
+        "--laps",
+        "2",
+        "--soc-end",
+        "free",
+        "--engine-energy-per-lap-mj",
+        "8",
+        "--json",
+        json.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -277,23 +285,12 @@ fn a_budget_no_lap_can_meet_claims_no_lap_time() {
     // stops without a solution, and apex says so (exit 1, no lap time).
     let dir = scratch("starved");
     let json = dir.join("solve.json");
-    let o = Command::new(env!("CARGO_BIN_EXE_apex"))
-        .args([
-            "solve",
-            "--track",
-            "tracks/handling.toml",
-            "--ds",
-            "20",
-            "--scheme",
-            "trapezoidal",
-            "--engine-energy-per-lap-mj",
-            "0.01",
-            "--json",
-            json.to_str().unwrap(),
-        ])
-        .current_dir(workspace())
-        .output()
-        .unwrap();
+    let o = apex_strategy(&[
+        "--engine-energy-per-lap-mj",
+        "0.01",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
     assert!(
         !text(&o.stdout).contains("\nlap time "),
