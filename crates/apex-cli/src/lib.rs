@@ -36,7 +36,7 @@ enum Command {
     #[command(subcommand)]
     Track(commands::track::TrackCommand),
     /// Solve one minimum-lap-time problem and print the lap time.
-    Solve(commands::solve::SolveArgs),
+    Solve(Box<commands::solve::SolveArgs>),
     /// Run an experiment manifest: cases, ensembles, results and plots.
     Run(commands::run::RunArgs),
     /// Build the summary of a run split into shards (apex run --shard I/N).
@@ -52,7 +52,7 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match cli.command {
         Command::Track(cmd) => commands::track::run(cmd),
-        Command::Solve(args) => commands::solve::run(args),
+        Command::Solve(args) => commands::solve::run(*args),
         Command::Run(args) => commands::run::run(args),
         Command::Merge(args) => commands::merge::run(args),
         Command::Slurm(args) => commands::slurm::run(args),

@@ -267,7 +267,71 @@ fn output_sensitivities_are_written_per_case_and_kept_on_resume() {
     }
     let md = std::fs::read_to_string(dir.join("results/sens/summary.md")).unwrap();
     assert!(md.contains("### mass: first-order predictions"), "{md}");
-    assert!(md.contains("| predicted [s] | error [s] |"), "{md}");
+    assert!(
+        md.contains("| predicted [s] | error [s] | speed error [m/s] |"),
+        "{md}"
+    );
+
+    // The speed profile's first-order prediction: the baseline reports
+    // du/dp of the swept mass (and the `heavy` case, which no grid varies,
+    // none); each member's largest speed error, recomputed here from its
+    // trajectory.csv at the baseline's nodes.
+    let speed = &base["speed_derivatives"];
+    assert_eq!(speed.as_array().map(Vec::len), Some(1), "{speed}");
+    let heavy: serde_json::Value = serde_json::from_str(&written[1]).unwrap();
+    assert!(heavy.get("speed_derivatives").is_none());
+    let column = |key: &str| -> Vec<f64> {
+        speed[0][key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let (s_nodes, u0, du) = (column("s_m"), column("u_mps"), column("du_dp"));
+    assert_eq!(speed[0]["path"], "chassis.mass_kg");
+    for c in summary["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["role"] == "member")
+    {
+        let m = c["parameters"][0]["value"].as_f64().unwrap();
+        let csv = std::fs::read_to_string(
+            dir.join("results/sens/cases")
+                .join(c["name"].as_str().unwrap())
+                .join("trajectory.csv"),
+        )
+        .unwrap();
+        let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (si, ui) = (at("s_m"), at("u_mps"));
+        let rows: Vec<(f64, f64)> = lines
+            .map(|l| {
+                let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+                (f[si], f[ui])
+            })
+            .collect();
+        let mut worst = 0.0f64;
+        let mut change = 0.0f64;
+        for k in 0..s_nodes.len() {
+            let &(_, u) = rows
+                .iter()
+                .find(|(s, _)| (s - s_nodes[k]).abs() < 1e-9)
+                .expect("the member has the baseline's nodes");
+            worst = worst.max((u0[k] + du[k] * (m - m0) - u).abs());
+            change = change.max((u - u0[k]).abs());
+        }
+        let reported = c["speed_prediction_error_mps"].as_f64().unwrap();
+        assert!((reported - worst).abs() < 1e-9, "{reported} vs {worst}");
+        // The prediction carries most of the change.
+        assert!(worst < 0.5 * change, "{c}: {worst} of {change}");
+    }
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("results/sens/plots/mass-speed-prediction.{ext}"));
+        assert!(path.is_file(), "{} is missing", path.display());
+    }
 
     // Resuming a finished run solves nothing and keeps the files.
     let o = apex(&["run", "m.toml", "--quiet", "--resume"], dir);

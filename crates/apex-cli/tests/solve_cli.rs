@@ -302,3 +302,83 @@ fn a_budget_no_lap_can_meet_claims_no_lap_time() {
     assert_ne!(v["status"], "converged");
     assert!(v["lap_time_s"].is_null(), "{v}");
 }
+
+/// `--sensitivities` with `--speed-derivative`: the JSON holds the ranked
+/// parameters and the speed profile's derivative in each field asked for
+/// (its lap-time integral near dT/dm); a field the car lacks is
+/// named with its flag before any solve, and nothing is written.
+#[test]
+fn sensitivities_report_the_speed_derivatives_asked_for() {
+    let dir = scratch("speed-derivative");
+    let file = dir.join("s.json");
+    let f = file.to_str().unwrap();
+    let o = apex(&[
+        "--sensitivities",
+        f,
+        "--speed-derivative",
+        "chassis.mass_kg",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert!(v["parameters"].as_array().is_some_and(|p| p.len() > 10));
+    let d = &v["speed_derivatives"][0];
+    assert_eq!(d["path"], "chassis.mass_kg");
+    let du: Vec<f64> = d["du_dp"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let column = |key: &str| -> Vec<f64> {
+        d[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (s, u) = (column("s_m"), column("u_mps"));
+    assert_eq!((du.len(), u.len()), (s.len(), s.len()));
+    // T = integral of ds / u along the reference line, up to the path's own
+    // change (n and the heading, which this ignores): -integral du/u^2 ds
+    // is near dT/dm (8 % off measured; 3 % with the trapezoid).
+    let n = s.len();
+    let ds = |k: usize| {
+        if k + 1 < n {
+            s[k + 1] - s[k]
+        } else {
+            s[1] - s[0]
+        }
+    };
+    let from_profile: f64 = (0..n)
+        .map(|k| {
+            let j = (k + 1) % n;
+            -0.5 * ds(k) * (du[k] / (u[k] * u[k]) + du[j] / (u[j] * u[j]))
+        })
+        .sum();
+    let dt_dm = v["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["path"] == "chassis.mass_kg")
+        .unwrap()["dT_dp"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (from_profile / dt_dm - 1.0).abs() < 0.15,
+        "{from_profile} vs {dt_dm}"
+    );
+    assert!(text(&o.stdout).contains("speed derivative in chassis.mass_kg"));
+
+    std::fs::remove_file(&file).unwrap();
+    let o = apex(&["--sensitivities", f, "--speed-derivative", "chassis.mas"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("--speed-derivative chassis.mas"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!file.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

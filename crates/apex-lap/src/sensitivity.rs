@@ -88,6 +88,41 @@ pub struct SensitivityReport {
     /// Primal shift the KKT factorisation at the solution needed (0 at a
     /// strict local minimum).
     pub kkt_shift: f64,
+    /// The speed profile's derivative in the parameters asked for
+    /// ([`sensitivities_with_speed`]); empty otherwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub speed_derivatives: Vec<SpeedDerivative>,
+}
+
+/// How the optimal speed profile moves with one parameter, `du*/dp` at the
+/// mesh nodes (one solve with the KKT factorisation at the solution): the
+/// first-order prediction of the profile for `p + dp` is
+/// `u_mps + du_dp dp`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpeedDerivative {
+    /// The car file's path of the parameter.
+    pub path: String,
+    /// Its value.
+    pub value: f64,
+    /// Arc length of each node \[m\].
+    pub s_m: Vec<f64>,
+    /// The solution's speed at each node \[m/s\].
+    pub u_mps: Vec<f64>,
+    /// `du*/dp` at each node \[m/s per unit\].
+    pub du_dp: Vec<f64>,
+}
+
+impl SpeedDerivative {
+    /// The first-order predicted speed at each node for the parameter at
+    /// `value`.
+    pub fn predicted(&self, value: f64) -> Vec<f64> {
+        let dp = value - self.value;
+        self.u_mps
+            .iter()
+            .zip(&self.du_dp)
+            .map(|(u, d)| u + d * dp)
+            .collect()
+    }
 }
 
 /// Every numeric field of `car` with its dotted path, in the file's order.
@@ -265,6 +300,47 @@ impl<'a> SensitivityContext<'a> {
         Ok(self.kkt.directional(&d).0)
     }
 
+    /// `du*/dp` at the nodes of the car field `path` ([`SpeedDerivative`]).
+    pub fn speed_derivative(
+        &mut self,
+        run: &LapRun,
+        path: &str,
+    ) -> Result<SpeedDerivative, String> {
+        let value = car_parameters(self.car)
+            .into_iter()
+            .find(|(p, _)| p == path)
+            .map(|(_, v)| v)
+            .ok_or_else(|| format!("`{path}` is not a numeric field of the car"))?;
+        let dx = self
+            .trajectory_derivative(path, value)
+            .map_err(|e| format!("{path}: {e}"))?;
+        let problem = self.problem;
+        let u = problem
+            .model()
+            .states()
+            .iter()
+            .position(|v| v.name == "u_mps")
+            .ok_or("the model has no speed state u_mps")?;
+        let mesh = &run.prepared.mesh;
+        let mut out = SpeedDerivative {
+            path: path.to_string(),
+            value,
+            s_m: Vec::new(),
+            u_mps: Vec::new(),
+            du_dp: Vec::new(),
+        };
+        for k in 0..mesh.intervals() {
+            let Some(j) = problem.point_variable(problem.node_point(k), u) else {
+                continue;
+            };
+            let scale = problem.variable_scale(j);
+            out.s_m.push(mesh.nodes()[k]);
+            out.u_mps.push(self.solution.x[j] * scale);
+            out.du_dp.push(dx[j] * scale);
+        }
+        Ok(out)
+    }
+
     /// The shift the factorisation needed.
     pub fn kkt_shift(&self) -> f64 {
         self.kkt.shift()
@@ -290,8 +366,18 @@ fn limit_unit(path: &str) -> Option<(&'static str, f64)> {
 
 /// The sensitivities of the converged solve `run` of `spec`.
 pub fn sensitivities(run: &LapRun, spec: &LapSpec) -> Result<SensitivityReport, String> {
+    sensitivities_with_speed(run, spec, &[])
+}
+
+/// [`sensitivities`], and the speed profile's derivative in each car field
+/// of `speed_paths` (`chassis.mass_kg`; one more solve each).
+pub fn sensitivities_with_speed(
+    run: &LapRun,
+    spec: &LapSpec,
+    speed_paths: &[String],
+) -> Result<SensitivityReport, String> {
     let clock = Instant::now();
-    let ctx = SensitivityContext::new(run, spec)?;
+    let mut ctx = SensitivityContext::new(run, spec)?;
     let probe = ctx.probe()?;
     let mut parameters = Vec::new();
     for (path, value) in car_parameters(&run.prepared.car) {
@@ -328,6 +414,10 @@ pub fn sensitivities(run: &LapRun, spec: &LapSpec) -> Result<SensitivityReport, 
             right_s_per_m: p[3],
         })
         .collect();
+    let speed_derivatives = speed_paths
+        .iter()
+        .map(|path| ctx.speed_derivative(run, path))
+        .collect::<Result<_, _>>()?;
     Ok(SensitivityReport {
         lap_time_s: run.lap.trajectory.lap_time,
         objective_s: run.lap.solution.objective,
@@ -335,6 +425,7 @@ pub fn sensitivities(run: &LapRun, spec: &LapSpec) -> Result<SensitivityReport, 
         prices: Prices { width, limits },
         time_s: clock.elapsed().as_secs_f64(),
         kkt_shift: ctx.kkt_shift(),
+        speed_derivatives,
     })
 }
 

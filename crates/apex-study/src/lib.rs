@@ -121,6 +121,7 @@ pub mod output;
 pub use apex_lap::overrides;
 pub mod persist;
 pub mod plot;
+mod prediction;
 pub mod rng;
 #[cfg(feature = "rerun")]
 pub mod rrd;

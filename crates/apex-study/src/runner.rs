@@ -8,6 +8,7 @@
 //! [`ApexRunner`], so a single solve and an ensemble member are the same
 //! computation.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use apex_lap::{LapSolver, LapSpec, LapWarmStart};
@@ -26,6 +27,8 @@ pub struct ApexRunner {
     sinks: Option<Arc<dyn SinkFactory>>,
     solver: LapSolver,
     sensitivities: bool,
+    /// Case name -> car fields whose speed-profile derivative it reports.
+    speed_paths: BTreeMap<String, Vec<String>>,
 }
 
 impl std::fmt::Debug for ApexRunner {
@@ -33,6 +36,7 @@ impl std::fmt::Debug for ApexRunner {
         f.debug_struct("ApexRunner")
             .field("sinks", &self.sinks.is_some())
             .field("sensitivities", &self.sensitivities)
+            .field("speed_paths", &self.speed_paths)
             .finish()
     }
 }
@@ -54,6 +58,14 @@ impl ApexRunner {
     /// sensitivities and constraint prices ([`apex_lap::sensitivity`]).
     pub fn with_sensitivities(mut self) -> Self {
         self.sensitivities = true;
+        self
+    }
+
+    /// With the sensitivities, the speed profile's derivative in the given
+    /// car fields for the named cases (case name -> `chassis.mass_kg`, ...;
+    /// see [`crate::Study::speed_derivative_requests`]).
+    pub fn with_speed_derivatives(mut self, requests: BTreeMap<String, Vec<String>>) -> Self {
+        self.speed_paths = requests;
         self
     }
 }
@@ -233,7 +245,8 @@ impl ApexRunner {
         let prep = &run.prepared;
         let mut notes = run.notes.clone();
         let sensitivities = if self.sensitivities && status.is_converged() {
-            match apex_lap::sensitivity::sensitivities(&run, &spec) {
+            let speed_paths = self.speed_paths.get(&case.name).map_or(&[][..], |p| p);
+            match apex_lap::sensitivity::sensitivities_with_speed(&run, &spec, speed_paths) {
                 Ok(r) => Some(Arc::new(r)),
                 Err(e) => {
                     notes.push(format!("no sensitivities: {e}"));

@@ -7,6 +7,7 @@
 //! solved again: it is recorded as a duplicate and gets the earlier
 //! outcome (a mesh study's grid often contains the baseline's mesh step).
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use toml::Value;
@@ -106,6 +107,30 @@ pub struct Study {
 }
 
 impl Study {
+    /// The car fields each grid ensemble varies, by the name of the case it
+    /// varies: the speed-profile derivatives that case's sensitivities
+    /// should report, so that the members' profiles can be put beside
+    /// their first-order predictions (`plots/<ensemble>-speed-prediction`).
+    pub fn speed_derivative_requests(&self) -> BTreeMap<String, Vec<String>> {
+        let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
+        for e in self
+            .ensembles
+            .iter()
+            .filter(|e| e.kind == EnsembleKind::Grid)
+        {
+            let paths = out
+                .entry(self.cases[e.reference].case.name.clone())
+                .or_default();
+            for p in e.parameters.iter().filter_map(|p| p.strip_prefix("car.")) {
+                if !paths.iter().any(|q| q == p) {
+                    paths.push(p.to_string());
+                }
+            }
+        }
+        out.retain(|_, p| !p.is_empty());
+        out
+    }
+
     /// Reads and checks a manifest. Relative paths in it are relative to
     /// its directory.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, StudyError> {

@@ -12,9 +12,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::case::StageOutcome;
 use crate::delta::{DeltaSummary, Stretch, delta_time};
-use crate::ensemble::EnsembleKind;
 use crate::execute::RunReport;
-use crate::study::{PlannedCase, Role, Study};
+use crate::study::{Role, Study};
 
 /// Everything `summary.json` holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -85,28 +84,6 @@ pub struct ZigZag {
     /// As [`apex_ocp::Trajectory::control_zigzag`] defines it (about 0 for a
     /// smooth control, 1 for one alternating sample by sample).
     pub value: f64,
-}
-
-/// A grid member's lap time predicted from its reference's sensitivities,
-/// `T0 + sum dT/dp (p - p0)` over the member's `car.*` parameters; `None`
-/// for other cases, or when a varied parameter has no sensitivity.
-fn first_order_prediction(study: &Study, report: &RunReport, planned: &PlannedCase) -> Option<f64> {
-    let Role::Member(e) = planned.role else {
-        return None;
-    };
-    if study.ensembles[e].kind != EnsembleKind::Grid {
-        return None;
-    }
-    let sens = report.outcomes[planned.reference?]
-        .sensitivities
-        .as_deref()?;
-    let mut t = sens.lap_time_s;
-    for (path, value) in &planned.parameters {
-        let car_path = path.strip_prefix("car.")?;
-        let p = sens.parameters.iter().find(|q| q.path == car_path)?;
-        t += p.dt_dp * (crate::manifest::number(value)? - p.value);
-    }
-    Some(t)
 }
 
 /// One row of the summary.
@@ -191,6 +168,11 @@ pub struct CaseSummary {
     /// The lap time minus that prediction \[s\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prediction_error_s: Option<f64>,
+    /// The largest difference over the lap between the speed profile and
+    /// its first-order prediction from the reference's speed derivatives
+    /// \[m/s\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_prediction_error_mps: Option<f64>,
     /// Remarks of the runner.
     pub notes: Vec<String>,
 }
@@ -268,7 +250,10 @@ impl Summary {
                     .and_then(|r| report.outcomes[r].lap_time_s);
                 let delta_s = outcome.lap_time_s.zip(reference_lap).map(|(t, r)| t - r);
                 let delta_pct = delta_s.zip(reference_lap).map(|(d, r)| 100.0 * d / r);
-                let predicted = first_order_prediction(study, report, planned);
+                let predicted = crate::prediction::lap_time(study, report, planned);
+                let speed_error = crate::prediction::speed(study, report, planned)
+                    .zip(outcome.trajectory.as_deref())
+                    .and_then(|(p, t)| crate::prediction::speed_error(&p, t));
                 CaseSummary {
                     name: c.name.clone(),
                     role: match planned.role {
@@ -335,6 +320,7 @@ impl Summary {
                     delta_time: delta_of.get(&c.name).cloned(),
                     predicted_lap_time_s: predicted,
                     prediction_error_s: outcome.lap_time_s.zip(predicted).map(|(t, p)| t - p),
+                    speed_prediction_error_mps: speed_error,
                     notes: outcome.notes.clone(),
                 }
             })
@@ -552,14 +538,16 @@ impl Summary {
             let _ = writeln!(
                 md,
                 "\n### {}: first-order predictions from `{}`'s sensitivities\n\n\
-                 `T0 + sum dT/dp (p - p0)`; error = lap time - prediction.\n",
+                 `T0 + sum dT/dp (p - p0)`; error = lap time - prediction; speed error = the \
+                 largest difference over the lap between the speed and its prediction \
+                 `u0 + sum du/dp (p - p0)`.\n",
                 e.name, e.reference
             );
             let _ = writeln!(
                 md,
-                "| member | parameters | lap time [s] | predicted [s] | error [s] |"
+                "| member | parameters | lap time [s] | predicted [s] | error [s] | speed error [m/s] |"
             );
-            let _ = writeln!(md, "|---|---|---:|---:|---:|");
+            let _ = writeln!(md, "|---|---|---:|---:|---:|---:|");
             for c in rows {
                 let params: Vec<String> = c
                     .parameters
@@ -568,12 +556,13 @@ impl Summary {
                     .collect();
                 let _ = writeln!(
                     md,
-                    "| {} | {} | {} | {} | {} |",
+                    "| {} | {} | {} | {} | {} | {} |",
                     c.name,
                     params.join(", "),
                     opt(c.lap_time_s, 3),
                     opt(c.predicted_lap_time_s, 3),
-                    opt(c.prediction_error_s, 3)
+                    opt(c.prediction_error_s, 3),
+                    opt(c.speed_prediction_error_mps, 3)
                 );
             }
         }

@@ -11,6 +11,7 @@
 //! directory) or results that could not be written; 130 / 143 stopped by
 //! SIGINT / SIGTERM.
 
+use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -68,7 +69,10 @@ fn parse_shard(s: &str) -> Result<Shard, String> {
 pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     let study = Study::load(&args.manifest)?;
     let (sinks, recorder) = sinks(&args)?;
-    let runner = runner(&args, sinks, study.sensitivities)?;
+    let sensitivities = study
+        .sensitivities
+        .then(|| study.speed_derivative_requests());
+    let runner = runner(&args, sinks, sensitivities)?;
     study.validate(runner.as_ref())?;
     let out = args
         .out
@@ -205,7 +209,7 @@ pub(crate) fn shell_word(s: &str) -> String {
 fn runner(
     args: &RunArgs,
     sinks: Option<Arc<dyn SinkFactory>>,
-    sensitivities: bool,
+    sensitivities: Option<BTreeMap<String, Vec<String>>>,
 ) -> anyhow::Result<Box<dyn CaseRunner>> {
     if args.fake {
         let mut fake =
@@ -219,8 +223,8 @@ fn runner(
     if let Some(s) = sinks {
         runner = runner.with_sinks(s);
     }
-    if sensitivities {
-        runner = runner.with_sensitivities();
+    if let Some(speed) = sensitivities {
+        runner = runner.with_sensitivities().with_speed_derivatives(speed);
     }
     Ok(Box::new(runner))
 }

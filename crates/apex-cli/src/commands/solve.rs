@@ -83,6 +83,11 @@ pub struct SolveArgs {
     /// limits) to this JSON file.
     #[arg(long)]
     sensitivities: Option<PathBuf>,
+    /// With --sensitivities: also the speed profile's derivative `du/dp`
+    /// at every node in this car field (`chassis.mass_kg`; repeatable),
+    /// for the first-order predicted profile `u + du/dp dp`.
+    #[arg(long, value_name = "FIELD", requires = "sensitivities")]
+    speed_derivative: Vec<String>,
 }
 
 /// The strategy of the options, each value checked with its flag's name.
@@ -227,6 +232,20 @@ fn check_outputs(args: &SolveArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Every `--speed-derivative` names a numeric field of the case's car.
+fn check_speed_derivatives(paths: &[String], case: &apex_study::Case) -> anyhow::Result<()> {
+    let car = apex_lap::car_from_overrides(&case.car)?;
+    let fields = apex_lap::sensitivity::car_parameters(&car);
+    for path in paths {
+        if !fields.iter().any(|(p, _)| p == path) {
+            anyhow::bail!(
+                "--speed-derivative {path}: not a numeric field of the car (e.g. chassis.mass_kg, engine.max_power_w)"
+            );
+        }
+    }
+    Ok(())
+}
+
 /// The ten largest effects of 1 % and the limits' prices.
 fn print_sensitivities(r: &apex_lap::sensitivity::SensitivityReport) {
     println!(
@@ -250,6 +269,22 @@ fn print_sensitivities(r: &apex_lap::sensitivity::SensitivityReport) {
         .map(|l| format!("{} {:.2e} s/{}", l.path, l.s_per_unit, l.unit))
         .collect();
     println!("  limit prices: {}", limits.join(", "));
+    for d in &r.speed_derivatives {
+        let largest = d
+            .du_dp
+            .iter()
+            .zip(&d.s_m)
+            .max_by(|a, b| a.0.abs().total_cmp(&b.0.abs()));
+        if let Some((du, s)) = largest {
+            println!(
+                "  speed derivative in {}: largest {:+.3e} m/s per {} at s = {:.0} m",
+                d.path,
+                du,
+                apex_lap::sensitivity::unit_of(&d.path),
+                s
+            );
+        }
+    }
 }
 
 /// Runs `apex solve`.
@@ -261,6 +296,11 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         runner = runner.with_sensitivities();
     }
     runner.validate(&case).map_err(anyhow::Error::from)?;
+    if !args.speed_derivative.is_empty() {
+        check_speed_derivatives(&args.speed_derivative, &case)?;
+        let requests = [(case.name.clone(), args.speed_derivative.clone())].into();
+        runner = runner.with_speed_derivatives(requests);
+    }
     let outcome = runner.run(&case, None);
 
     println!(

@@ -14,7 +14,9 @@
 //! - `plots/<ensemble>-<parameter>`: lap time against each swept or sampled
 //!   parameter; `plots/<ensemble>-mesh`: lap time and solve time against
 //!   the mesh step; `plots/<ensemble>-histogram`: lap times of a Monte
-//!   Carlo ensemble;
+//!   Carlo ensemble; `plots/<ensemble>-speed-prediction`: with
+//!   sensitivities, a grid's re-solved speed changes beside their
+//!   first-order predictions from the reference's speed derivatives;
 //! - `plots/lap-times`: lap time per lap of the stints;
 //!   `plots/<ensemble>-pareto-<budget>`: lap time against the energy per
 //!   lap under a swept budget, the budget's price as the front's slope.
@@ -27,6 +29,7 @@
 
 mod map;
 mod panels;
+mod prediction;
 mod prices;
 mod strategy;
 mod style;
@@ -121,6 +124,7 @@ pub fn render_all(study: &Study, report: &RunReport, dir: &Path) -> (Vec<String>
     }
     for e in 0..study.ensembles.len() {
         ensemble_figures(&mut out, study, report, e);
+        prediction::speed_prediction(&mut out, study, report, e);
         strategy::pareto(&mut out, study, report, e);
     }
     strategy::lap_times(&mut out, study, report);
