@@ -282,7 +282,8 @@ fn a_stint_with_a_budget_reports_its_laps_charge_and_price() {
 #[test]
 fn a_budget_no_lap_can_meet_claims_no_lap_time() {
     // 10 kJ of engine energy for a lap of the handling circuit: the solver
-    // stops without a solution, and apex says so (exit 1, no lap time).
+    // stops without a solution, and apex says so (exit 1, no lap time, no
+    // price).
     let dir = scratch("starved");
     let json = dir.join("solve.json");
     let o = apex_strategy(&[
@@ -301,6 +302,13 @@ fn a_budget_no_lap_can_meet_claims_no_lap_time() {
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_ne!(v["status"], "converged");
     assert!(v["lap_time_s"].is_null(), "{v}");
+    // The budget's use is the last iterate's; its multiplier is no price.
+    assert!(v["budgets"][0]["price_s_per_mj"].is_null(), "{v}");
+    assert!(
+        text(&o.stdout).contains("not a solution: the energies below are the last iterate's"),
+        "{}",
+        text(&o.stdout)
+    );
 }
 
 /// `--sensitivities` with `--speed-derivative`: the JSON holds the ranked

@@ -632,7 +632,14 @@ impl Summary {
         let _ = writeln!(md, "|---|---:|---|---|---:|---:|---:|---|");
         for c in self.cases.iter().filter(|c| c.duplicate_of.is_none()) {
             let Some(e) = &c.energy else { continue };
-            let laps: Vec<String> = e.lap_times_s.iter().map(|t| format!("{t:.3}")).collect();
+            // A case without a lap time has no lap times and no prices: its
+            // energies are the last iterate's.
+            let solved = c.lap_time_s.is_some();
+            let laps: Vec<String> = if solved {
+                e.lap_times_s.iter().map(|t| format!("{t:.3}")).collect()
+            } else {
+                vec![format!("— ({})", c.status)]
+            };
             let soc = match (e.soc_start, e.soc_end) {
                 (Some(a), Some(b)) => format!("{a:.4} → {b:.4}"),
                 _ => "—".into(),
@@ -641,10 +648,12 @@ impl Summary {
                 .budgets
                 .iter()
                 .map(|b| {
-                    format!(
-                        "{}: {:.3} / {:.3}, {:.4}",
-                        b.name, b.use_mj, b.limit_mj, b.price_s_per_mj
-                    )
+                    let price = if solved {
+                        format!("{:.4}", b.price_s_per_mj)
+                    } else {
+                        "—".into()
+                    };
+                    format!("{}: {:.3} / {:.3}, {price}", b.name, b.use_mj, b.limit_mj)
                 })
                 .collect();
             let _ = writeln!(

@@ -199,8 +199,16 @@ fn summary_json(case: &Case, o: &CaseOutcome) -> serde_json::Value {
         "control_zigzag": o.zigzag.iter().map(|(k, v)| json!({"control": k, "zigzag": v})).collect::<Vec<_>>(),
     });
     if let (Some(e), Some(map)) = (&o.energy, out.as_object_mut())
-        && let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(e)
+        && let Ok(serde_json::Value::Object(mut fields)) = serde_json::to_value(e)
     {
+        // A multiplier of an iterate that is not a solution is no price.
+        if !o.status.is_converged()
+            && let Some(serde_json::Value::Array(budgets)) = fields.get_mut("budgets")
+        {
+            for b in budgets.iter_mut().filter_map(|b| b.as_object_mut()) {
+                b.insert("price_s_per_mj".into(), serde_json::Value::Null);
+            }
+        }
         map.extend(fields);
     }
     out
@@ -347,7 +355,7 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         println!("  max constraint violation {v:.2e}");
     }
     if let Some(e) = &outcome.energy {
-        print_energy(e);
+        print_energy(e, outcome.status.is_converged());
     }
 
     if let Some(path) = &args.json {
@@ -393,8 +401,12 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     }
 }
 
-/// The energy lines of a solve with an engine.
-fn print_energy(e: &apex_lap::EnergyReport) {
+/// The energy lines of a solve with an engine (of its last iterate, and
+/// without prices, when it did not converge).
+fn print_energy(e: &apex_lap::EnergyReport, converged: bool) {
+    if !converged {
+        println!("  not a solution: the energies below are the last iterate's");
+    }
     if e.lap_times_s.len() > 1 {
         let laps: Vec<String> = e.lap_times_s.iter().map(|t| format!("{t:.3}")).collect();
         println!("  lap times [s]: {}", laps.join(", "));
@@ -410,9 +422,14 @@ fn print_energy(e: &apex_lap::EnergyReport) {
         mj(e.recovered_energy_mj)
     );
     for b in &e.budgets {
+        let price = if converged {
+            format!(", price {:.4} s/MJ", b.price_s_per_mj)
+        } else {
+            String::new()
+        };
         println!(
-            "  budget {}: {:.3} of {:.3} MJ, price {:.4} s/MJ",
-            b.name, b.use_mj, b.limit_mj, b.price_s_per_mj
+            "  budget {}: {:.3} of {:.3} MJ{price}",
+            b.name, b.use_mj, b.limit_mj
         );
     }
 }
