@@ -391,6 +391,32 @@ impl LapRun {
     }
 }
 
+/// Barrier parameter at which a stint starts at its last stage from its
+/// single lap laid end to end, with the lap's multipliers: the end of the
+/// barrier path, as a refinement starts
+/// ([`HomotopyOptions::refine_mu_init`]). On Mugello at 5 m (3 laps from
+/// SoC 0.9, free end) the stint took 27 iterations at `1e-9`, 28 at
+/// `1e-8`, 35 at `1e-7`, 113 at `1e-6` and 244 at `1e-4`
+/// (docs/performance.md, "Stints and energy budgets").
+pub const STINT_MU_INIT: f64 = 1e-9;
+
+/// Barrier parameter at which a stint with a given end starts at the
+/// wide-smoothing stage (then the last) from its single lap laid end to
+/// end: on Mugello at 5 m (3 laps from SoC 0.9 to 0.75) 34 + 15 iterations
+/// at `1e-6` against 37 + 15 at `1e-4`; the last stage alone at `1e-9`
+/// took 49, and 106 to SoC 0.6.
+pub const STINT_WIDE_MU_INIT: f64 = 1e-6;
+
+/// Where a stint starts: its single lap's solution and multipliers laid
+/// end to end, the single lap's stage reports, and the stages to run.
+struct StintStart {
+    samples: Samples,
+    multipliers: NamedMultipliers,
+    prior: Vec<StageReport>,
+    stages: Vec<apex_ocp::Stage>,
+    mu_init: f64,
+}
+
 /// Solves laps, keeping the symbolic analysis of the last one's final stage
 /// for the warm-started solves after it.
 #[derive(Clone, Default)]
@@ -415,6 +441,60 @@ impl LapSolver {
         Self::default()
     }
 
+    /// The start of a stint (`laps > 1`): its single lap ([`Strategy::per_lap`])
+    /// solved and laid end to end, with its multipliers
+    /// ([`Samples::laid_end_to_end`],
+    /// [`apex_ocp::LapProblem::named_multipliers_repeated`]).
+    fn stint_start(&self, spec: &LapSpec, prep: &Prepared) -> Result<StintStart, String> {
+        let single = LapSpec {
+            strategy: prep.strategy.per_lap(&prep.car),
+            ..spec.clone()
+        };
+        let lap = self.solve(&single, None, None, &mut |_| None)?.lap;
+        if !lap.converged() {
+            return Err(format!(
+                "the single lap that starts the stint did not converge ({})",
+                apex_ocp::homotopy::status_name(lap.solution.status)
+            ));
+        }
+        let laps = prep.strategy.laps as usize;
+        let solution = &lap.solution;
+        let multipliers = lap.problem.named_multipliers_repeated(
+            &apex_nlp::Multipliers {
+                lambda: solution.lambda.clone(),
+                z_lower: solution.z_lower.clone(),
+                z_upper: solution.z_upper.clone(),
+            },
+            laps,
+        );
+        let samples = Samples::from_solution(&lap.problem, &solution.x).laid_end_to_end(laps);
+        let prior = lap
+            .stages
+            .into_iter()
+            .map(|r| StageReport {
+                name: format!("lap:{}", r.name),
+                ..r
+            })
+            .collect();
+        // A given end's equal shares are not the stint's split of the
+        // charge (the laps at a higher charge deploy more): the charge moves
+        // between the laps along the wide stage. A free end or a sustained
+        // charge gives laps that are nearly the stint's already.
+        let (stages, mu_init) = if matches!(prep.strategy.soc_end, SocEnd::Given(_)) {
+            (warm_stages(&prep.stages).to_vec(), STINT_WIDE_MU_INIT)
+        } else {
+            let last = prep.stages.len() - 1;
+            (prep.stages[last..].to_vec(), STINT_MU_INIT)
+        };
+        Ok(StintStart {
+            samples,
+            multipliers,
+            prior,
+            stages,
+            mu_init,
+        })
+    }
+
     /// Solves `spec`, from `warm` when given (`warm_from` names it in the
     /// notes); `observer` builds the homotopy's observer for the prepared mesh.
     pub fn solve(
@@ -435,8 +515,12 @@ impl LapSolver {
             .to_string();
         let signature = (prep.mesh.intervals(), prep.scheme, final_model);
         let mut notes = Vec::new();
-        let (start, multipliers, prior, stages) = match warm {
-            Some(w) => {
+        let stint = (warm.is_none() && prep.strategy.laps > 1)
+            .then(|| self.stint_start(spec, &prep))
+            .transpose()?;
+        let stint_mu = stint.as_ref().map(|st| st.mu_init);
+        let (start, multipliers, prior, stages) = match (warm, &stint) {
+            (Some(w), _) => {
                 let carry = w.signature == signature;
                 notes.push(format!(
                     "warm start from {}{}",
@@ -451,53 +535,32 @@ impl LapSolver {
                 let stages = warm_stages(&prep.stages).to_vec();
                 (w.samples.clone(), mult, Vec::new(), stages)
             }
-            None if prep.strategy.laps > 1 => {
-                // A stint starts from its single lap laid end to end (the
-                // samples are periodic in the lap length).
-                let single = LapSpec {
-                    strategy: Strategy {
-                        laps: 1,
-                        soc_end: SocEnd::Sustain,
-                        ..prep.strategy.clone()
-                    },
-                    ..spec.clone()
-                };
-                let lap = self.solve(&single, None, None, &mut |_| None)?;
-                if !lap.lap.converged() {
-                    return Err(format!(
-                        "the single lap that starts the stint did not converge ({})",
-                        apex_ocp::homotopy::status_name(lap.lap.solution.status)
-                    ));
-                }
-                notes.push("stint started from its single lap laid end to end".into());
-                let samples = Samples::from_solution(&lap.lap.problem, &lap.lap.solution.x);
-                let prior = lap
-                    .lap
-                    .stages
-                    .into_iter()
-                    .map(|r| StageReport {
-                        name: format!("lap:{}", r.name),
-                        ..r
-                    })
-                    .collect();
-                (samples, None, prior, warm_stages(&prep.stages).to_vec())
+            (None, Some(st)) => {
+                notes.push(
+                    "stint started from its single lap laid end to end (solution and multipliers)"
+                        .into(),
+                );
+                let (samples, prior) = (st.samples.clone(), st.prior.clone());
+                (samples, Some(&st.multipliers), prior, st.stages.clone())
             }
-            None if prep.qss => {
+            (None, None) if prep.qss => {
                 let (samples, report) = qss_start(&prep)?;
                 (samples, None, vec![report], prep.stages.clone())
             }
-            None => (
+            (None, None) => (
                 constant_speed_start(&prep.mesh),
                 None,
                 Vec::new(),
                 prep.stages.clone(),
             ),
         };
+        let defaults = HomotopyOptions::default();
         let options = HomotopyOptions {
             scheme: prep.scheme,
             settings: prep.settings.clone(),
             analysis: warm.and_then(|_| self.analysis.lock().ok()?.clone()),
-            ..HomotopyOptions::default()
+            warm_mu_init: stint_mu.unwrap_or(defaults.warm_mu_init),
+            ..defaults
         };
         let mut custom = observer(&prep.mesh);
         let mut no_observer = apex_nlp::NoObserver;

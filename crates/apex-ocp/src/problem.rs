@@ -38,6 +38,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 mod parametric;
+mod repeat;
 pub use parametric::{NlpBounds, NlpData, Probe, ProbeValue};
 
 thread_local! {
@@ -85,15 +86,36 @@ pub enum RowKind {
 }
 
 /// Multipliers keyed by (is path row, defect group or point, name) for
-/// constraints and by (block, name) for variable bounds.
+/// constraints and by (block, name) for variable bounds, each with the
+/// scale of its row or variable, so that a problem that scales a quantity
+/// otherwise (a stint's energy counter, scaled by its budget) rescales it.
 ///
 /// Kept as lists: every converged case keeps one for the cases that may
 /// start from it, and most never do, so the lookup maps are built only
 /// when another problem reads them ([`LapProblem::warm_multipliers`]).
 #[derive(Clone, Debug, Default)]
 pub struct NamedMultipliers {
-    rows: Vec<(RowKey, f64)>,
-    bounds: Vec<(VarKey, (f64, f64))>,
+    rows: Vec<(RowKey, Scaled<f64>)>,
+    bounds: Vec<(VarKey, Scaled<(f64, f64)>)>,
+}
+
+/// A multiplier of a scaled row or variable, with that scale.
+#[derive(Clone, Copy, Debug)]
+struct Scaled<T> {
+    value: T,
+    scale: f64,
+}
+
+impl Scaled<f64> {
+    /// The multiplier for the same quantity scaled by `scale` (the value
+    /// itself when the scales agree).
+    fn rescaled(self, scale: f64) -> f64 {
+        if scale == self.scale {
+            self.value
+        } else {
+            self.value / self.scale * scale
+        }
+    }
 }
 
 /// A constraint row's name: (is path row, defect group or point, name).
@@ -974,25 +996,45 @@ impl LapProblem {
     /// problem with another model on the same mesh and scheme can start
     /// from them ([`LapProblem::warm_multipliers`]).
     pub fn named_multipliers(&self, m: &Multipliers) -> NamedMultipliers {
-        let states = self.model.states();
-        let paths = self.model.path_constraints();
         let rows = self
             .rows
             .iter()
             .zip(&m.lambda)
-            .map(|(row, &l)| match *row {
-                RowKind::Defect { defect, state } => ((false, defect, states[state].name), l),
-                RowKind::Path { point, index } => ((true, point, paths[index].name), l),
-                RowKind::Periodic { state } => ((false, usize::MAX, states[state].name), l),
+            .map(|(row, &value)| {
+                let (key, scale) = self.row_key(row);
+                (key, Scaled { value, scale })
             })
             .collect();
         let bounds = self
             .var_keys
             .iter()
+            .zip(&self.var_scale)
             .zip(m.z_lower.iter().zip(&m.z_upper))
-            .map(|(&key, (&zl, &zu))| (key, (zl, zu)))
+            .map(|((&key, &scale), (&zl, &zu))| {
+                let value = (zl, zu);
+                (key, Scaled { value, scale })
+            })
             .collect();
         NamedMultipliers { rows, bounds }
+    }
+
+    /// A row's name and scale (the multiplier of a row divided by `scale`
+    /// is `scale` times the unscaled one's).
+    fn row_key(&self, row: &RowKind) -> (RowKey, f64) {
+        let states = self.model.states();
+        let paths = self.model.path_constraints();
+        match *row {
+            RowKind::Defect { defect, state } => {
+                ((false, defect, states[state].name), self.state_scale[state])
+            }
+            RowKind::Path { point, index } => {
+                ((true, point, paths[index].name), self.path_scale[index])
+            }
+            RowKind::Periodic { state } => (
+                (false, usize::MAX, states[state].name),
+                self.state_scale[state],
+            ),
+        }
     }
 
     /// Multipliers for this problem from the solver's multipliers `m` of
@@ -1019,26 +1061,33 @@ impl LapProblem {
     /// Multipliers for this problem from those of another one: entries whose
     /// row or variable exists in both are carried over, the rest start at 0.
     pub fn warm_multipliers(&self, named: &NamedMultipliers) -> Multipliers {
-        let states = self.model.states();
-        let paths = self.model.path_constraints();
-        let rows: HashMap<RowKey, f64> = named.rows.iter().copied().collect();
-        let bounds: HashMap<VarKey, (f64, f64)> = named.bounds.iter().copied().collect();
+        let rows: HashMap<RowKey, Scaled<f64>> = named.rows.iter().copied().collect();
+        let bounds: HashMap<VarKey, Scaled<(f64, f64)>> = named.bounds.iter().copied().collect();
         let lambda = self
             .rows
             .iter()
             .map(|row| {
-                let key = match *row {
-                    RowKind::Defect { defect, state } => (false, defect, states[state].name),
-                    RowKind::Path { point, index } => (true, point, paths[index].name),
-                    RowKind::Periodic { state } => (false, usize::MAX, states[state].name),
-                };
-                rows.get(&key).copied().unwrap_or(0.0)
+                let (key, scale) = self.row_key(row);
+                rows.get(&key).map_or(0.0, |m| m.rescaled(scale))
             })
             .collect();
         let (z_lower, z_upper) = self
             .var_keys
             .iter()
-            .map(|key| bounds.get(key).copied().unwrap_or((0.0, 0.0)))
+            .zip(&self.var_scale)
+            .map(|(key, &scale)| {
+                bounds.get(key).map_or((0.0, 0.0), |m| {
+                    let (lo, up) = m.value;
+                    let part = |value| {
+                        Scaled {
+                            value,
+                            scale: m.scale,
+                        }
+                        .rescaled(scale)
+                    };
+                    (part(lo), part(up))
+                })
+            })
             .unzip();
         Multipliers {
             lambda,

@@ -86,6 +86,48 @@ impl Samples {
         self.length
     }
 
+    /// These samples repeated `laps` times along `s`, each lap continuing
+    /// from where the one before ended: a sample at `s = L` (an open end's,
+    /// e.g. the charge of a qualifying lap) gives every column's change over
+    /// the lap, which each later lap adds (the charge falls lap after lap,
+    /// an energy counter grows); samples of a closed lap repeat as they are.
+    /// The start of a stint on the lap's mesh repeated.
+    pub fn laid_end_to_end(&self, laps: usize) -> Samples {
+        if self.s.is_empty() {
+            return self.clone();
+        }
+        let end = (self.s.last() == Some(&self.length)).then(|| self.s.len() - 1);
+        let drift = |first: f64, last: f64| if end.is_some() { last - first } else { 0.0 };
+        let (k0, k_end) = (&self.kinematics[0], &self.kinematics[end.unwrap_or(0)]);
+        let dt = drift(k0.t, k_end.t);
+        let dv: Vec<f64> = self.values[0]
+            .iter()
+            .zip(&self.values[end.unwrap_or(0)])
+            .map(|(&a, &b)| drift(a, b))
+            .collect();
+        let mut out = Samples {
+            length: laps as f64 * self.length,
+            s: Vec::new(),
+            kinematics: Vec::new(),
+            names: self.names.clone(),
+            values: Vec::new(),
+        };
+        for j in 0..laps {
+            let last_lap = j + 1 == laps;
+            for i in (0..self.s.len()).filter(|&i| last_lap || Some(i) != end) {
+                let jf = j as f64;
+                out.s.push(jf * self.length + self.s[i]);
+                out.kinematics.push(Kinematics {
+                    t: self.kinematics[i].t + jf * dt,
+                    ..self.kinematics[i]
+                });
+                let v = self.values[i].iter().zip(&dv).map(|(&v, &d)| v + jf * d);
+                out.values.push(v.collect());
+            }
+        }
+        out
+    }
+
     /// Where each state and control of `model` (in the model's order) is
     /// held in the samples; computed once per problem, for
     /// [`Samples::guess_with`].
@@ -110,7 +152,12 @@ impl Samples {
     /// The two samples around `s` and the weight of the second.
     fn bracket(&self, s: f64) -> (usize, usize, f64) {
         let n = self.s.len();
-        let s = s.rem_euclid(self.length);
+        // `s = L` itself is the end (an open end's sample, if there is one).
+        let s = if s == self.length {
+            s
+        } else {
+            s.rem_euclid(self.length)
+        };
         let j = self.s.partition_point(|&v| v <= s);
         let (i0, i1) = if j == 0 || j == n {
             (n - 1, 0)
@@ -212,5 +259,21 @@ mod tests {
         assert!((s.kinematics_at(19.0).u - 11.0).abs() < 1e-12);
         assert!((s.kinematics_at(8.0).u - 12.0).abs() < 1e-12);
         assert!((s.kinematics_at(0.0).u - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_closed_lap_laid_end_to_end_repeats() {
+        let k = |u: f64| Kinematics {
+            u,
+            ..Default::default()
+        };
+        let lap =
+            Samples::from_kinematics(10.0, vec![0.0, 4.0, 8.0], vec![k(10.0), k(14.0), k(12.0)]);
+        let stint = lap.laid_end_to_end(3);
+        assert_eq!(stint.length(), 30.0);
+        for s in [0.0, 2.0, 9.0, 10.0, 17.0, 29.0, 30.0] {
+            let (a, b) = (stint.kinematics_at(s).u, lap.kinematics_at(s).u);
+            assert!((a - b).abs() < 1e-12, "{s}: {a} against {b}");
+        }
     }
 }

@@ -168,6 +168,28 @@ impl Strategy {
         Ok(())
     }
 
+    /// The single lap a stint of this strategy starts from, for `car`
+    /// (laid end to end, [`apex_ocp::Samples::laid_end_to_end`]): from the
+    /// stint's start, with its budgets per lap and its end, a given end's
+    /// change of charge shared out equally over the laps.
+    pub fn per_lap(&self, car: &Car) -> Strategy {
+        let laps = f64::from(self.laps.max(1));
+        let soc_end = match self.soc_end {
+            SocEnd::Given(end) => {
+                let bat = car.battery.build();
+                let initial = bat.initial_charge_c() / bat.capacity_c();
+                let start = self.soc_start.unwrap_or(initial);
+                SocEnd::Given(start + (end - start) / laps)
+            }
+            other => other,
+        };
+        Strategy {
+            laps: 1,
+            soc_end,
+            ..self.clone()
+        }
+    }
+
     /// `model` with this strategy's battery ends and budgets, for a solve
     /// of `car`. A model without the states a part of the strategy needs
     /// (the point mass has no battery, no generator) is left without it:
