@@ -14,6 +14,11 @@
 //! reference's solution, and from its multipliers when the mesh, scheme and
 //! model agree, at the wide-smoothing stage before the last when the
 //! homotopy has one ([`warm_stages`]), else at the last.
+//!
+//! A stint (`laps > 1`) starts from its single lap ([`Strategy::per_lap`])
+//! laid end to end, solution and multipliers, at its last stage near the
+//! end of the barrier path ([`STINT_MU_INIT`]; with a given end at the
+//! wide stage, [`STINT_WIDE_MU_INIT`]).
 
 #![warn(missing_docs)]
 
