@@ -121,6 +121,48 @@ fn bounds_periodicity_and_initial_conditions() {
 }
 
 #[test]
+fn tyres_with_a_peak_bound_their_slips_below_it() {
+    let mf = "[tyres.front]\ntype = \"MagicFormula\"\n[tyres.rear]\ntype = \"MagicFormula\"\n";
+    let build = |text: &str| {
+        let car = Car::from_toml_str(text).unwrap();
+        apex_model::registry::build("st-dq", &car).unwrap()
+    };
+    let spec = build("");
+    let bounded = build(mf);
+    let unbounded = build(&format!("{mf}[numerics]\nslip_limit_of_peak = inf\n"));
+    // the spec's linear tyres have no peak: no rows; nor with the bound off
+    assert_eq!(spec.path_constraints().len(), 5);
+    assert_eq!(unbounded.path_constraints().len(), 5);
+    let rows = bounded.path_constraints();
+    assert_eq!(rows.len(), 7);
+    assert!(rows[5].name.starts_with("front slip") && rows[6].name.starts_with("rear slip"));
+    assert!(rows[5..].iter().all(|c| (c.lower, c.upper) == (-1.0, 1.0)));
+    // the rows are the slips of spec section 5, over 0.97 of the peak slip
+    let peak = (std::f64::consts::PI / 2.0 / 1.3).tan() / (20.0 / (1.3 * 1.05));
+    let (a, b) = (1.15, 1.0);
+    let mut rng = Rng::new(4);
+    let col = |n: &str| {
+        let all = bounded.states().iter().chain(bounded.controls());
+        all.clone().position(|v| v.name == n).unwrap()
+    };
+    let (u, v, om, de) = (col("u_mps"), col("v_mps"), col("omega_radps"), col("delta_rad"));
+    let nx = bounded.states().len();
+    for _ in 0..5 {
+        let (z, road) = random_point(bounded.as_ref(), &mut rng);
+        let mut y = vec![0.0; nx + rows.len() + 1];
+        bounded.eval(&z, &road, &mut y);
+        let front = z[de] - (z[v] + a * z[om]) / z[u];
+        let rear = (b * z[om] - z[v]) / z[u];
+        assert!((y[nx + 5] - front / (0.97 * peak)).abs() < 1e-12);
+        assert!((y[nx + 6] - rear / (0.97 * peak)).abs() < 1e-12);
+    }
+    let e = Car::from_toml_str("[numerics]\nslip_limit_of_peak = 0.0\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("numerics.slip_limit_of_peak"), "{e}");
+}
+
+#[test]
 fn derived_signals_are_finite() {
     let mut rng = Rng::new(9);
     for (name, m) in variants() {

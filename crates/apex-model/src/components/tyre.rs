@@ -48,6 +48,15 @@ pub trait TyreModel {
     /// The slip angle \[rad\] that produces lateral force `force` [N] at load
     /// `load` [N] (used by initial guesses only; saturates at the peak).
     fn slip_for_force(&self, force: f64, load: f64) -> f64;
+    /// The slip angle \[rad\] at which the lateral force peaks, for a tyre
+    /// whose force falls beyond it (`None`, the default: the force rises
+    /// with slip everywhere). The single-track model keeps `|slip|` below
+    /// it: past the peak the force barely changes over tenths of a radian,
+    /// a flat, nonconvex region the solver wanders in and no fast lap needs
+    /// (docs/performance.md, "nonlinear tyres").
+    fn peak_slip(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// The paper's tyre: `F = K N slip` (spec section 5).
@@ -191,7 +200,20 @@ impl TyreModel for MagicFormulaTyre {
         let target = (ratio.abs().asin() / self.shape_factor)
             .min(0.5 * std::f64::consts::PI - 1e-9)
             .tan();
-        // phase(slip) is increasing for E <= 1: bisection on [0, hi].
+        self.slip_at_phase(target) * ratio.signum()
+    }
+    fn peak_slip(&self) -> Option<f64> {
+        // The force peaks where C atan(phase) = pi / 2, reached only for C > 1.
+        let half_pi = 0.5 * std::f64::consts::PI;
+        (self.shape_factor > 1.0).then(|| self.slip_at_phase((half_pi / self.shape_factor).tan()))
+    }
+}
+
+impl MagicFormulaTyre {
+    /// The slip `>= 0` at which the phase `B a - E (B a - atan(B a))`
+    /// reaches `target >= 0` (the phase increases with slip for `E <= 1`:
+    /// bisection).
+    fn slip_at_phase(&self, target: f64) -> f64 {
         let mut hi = target / self.stiffness_factor + 1e-3;
         while self.phase(hi) < target && hi < 10.0 {
             hi *= 2.0;
@@ -205,7 +227,7 @@ impl TyreModel for MagicFormulaTyre {
                 hi = mid;
             }
         }
-        0.5 * (lo + hi) * ratio.signum()
+        0.5 * (lo + hi)
     }
 }
 
@@ -299,6 +321,9 @@ impl TyreModel for LoadSensitiveTyre {
     fn slip_for_force(&self, force: f64, load: f64) -> f64 {
         self.curve().slip_for_force(force, self.grip_load(load))
     }
+    fn peak_slip(&self) -> Option<f64> {
+        self.curve().peak_slip()
+    }
 }
 
 /// A blend of two tyres, `F = (1 - w) F_simple + w F_full`, and likewise
@@ -376,6 +401,11 @@ impl TyreModel for Blend {
         }
         0.5 * (lo + hi)
     }
+    /// The full tyre's: a blend is a step towards it, and the slips it
+    /// reaches are the full tyre's.
+    fn peak_slip(&self) -> Option<f64> {
+        self.full.peak_slip()
+    }
 }
 
 /// [`TyreModel`]'s generic methods in one number type (object safe).
@@ -414,6 +444,8 @@ pub trait DynTyre:
     fn cornering_stiffness_per_rad_dyn(&self) -> f64;
     /// [`TyreModel::slip_for_force`].
     fn slip_for_force_dyn(&self, force: f64, load: f64) -> f64;
+    /// [`TyreModel::peak_slip`].
+    fn peak_slip_dyn(&self) -> Option<f64>;
 }
 
 impl<T: TyreModel + std::fmt::Debug + Send + Sync> DynTyre for T {
@@ -425,6 +457,9 @@ impl<T: TyreModel + std::fmt::Debug + Send + Sync> DynTyre for T {
     }
     fn slip_for_force_dyn(&self, force: f64, load: f64) -> f64 {
         TyreModel::slip_for_force(self, force, load)
+    }
+    fn peak_slip_dyn(&self) -> Option<f64> {
+        TyreModel::peak_slip(self)
     }
 }
 
@@ -476,6 +511,9 @@ impl TyreModel for Tyre {
     }
     fn slip_for_force(&self, force: f64, load: f64) -> f64 {
         by_variant!(self, m => TyreModel::slip_for_force(m, force, load), open => self.open.slip_for_force_dyn(force, load))
+    }
+    fn peak_slip(&self) -> Option<f64> {
+        by_variant!(self, m => TyreModel::peak_slip(m), open => self.open.peak_slip_dyn())
     }
 }
 
@@ -611,6 +649,46 @@ mod tests {
                 / (2.0 * h);
             assert!((d - fd).abs() < 1e-6 * (1.0 + d.abs()), "{d} {fd}");
         }
+    }
+
+    #[test]
+    fn peak_slip_is_where_the_force_stops_rising() {
+        let slope = |t: &MagicFormulaTyre, a: f64| {
+            num_dual::first_derivative(|a: Dual64| t.lateral_force(a, Dual64::from(4000.0)), a).1
+        };
+        for e in [0.0, -0.5, 0.6] {
+            let t = MagicFormulaTyre {
+                curvature_factor: e,
+                ..Default::default()
+            };
+            let peak = t.peak_slip().unwrap();
+            assert!(slope(&t, peak).abs() < 1e-6, "{e}: {}", slope(&t, peak));
+            assert!(slope(&t, 0.99 * peak) > 0.0 && slope(&t, 1.01 * peak) < 0.0, "{e}");
+            let top: f64 = t.lateral_force(peak, 4000.0);
+            assert!((top - 1.05 * 4000.0).abs() < 1e-6, "{e}: {top}");
+        }
+        // E = 0: B a = tan(pi / (2 C))
+        let t = MagicFormulaTyre::default();
+        let closed = (std::f64::consts::PI / 2.0 / 1.3).tan() / t.stiffness_factor;
+        assert!((t.peak_slip().unwrap() - closed).abs() < 1e-12);
+        // C <= 1: the force rises for ever; the linear tyre likewise
+        let rising = MagicFormulaTyre {
+            shape_factor: 0.9,
+            ..Default::default()
+        };
+        assert_eq!(rising.peak_slip(), None);
+        assert_eq!(LinearTyre::default().peak_slip(), None);
+        // the load-sensitive tyre peaks where its curve does, at any load;
+        // a blend, and the handle, report the full tyre's
+        let ls = LoadSensitiveTyre::default();
+        assert_eq!(ls.peak_slip(), t.peak_slip());
+        let blend = BlendedTyre {
+            simple: Box::new(LinearTyre::default()),
+            full: Box::new(ls.clone()),
+            weight: 0.3,
+        };
+        assert_eq!(blend.build().peak_slip(), t.peak_slip());
+        assert_eq!(TyreSpec::build(&t).peak_slip(), t.peak_slip());
     }
 
     #[test]

@@ -128,6 +128,10 @@ impl SingleTrack {
         drv.add_gradient(&grad1(&d.adh_f), 1.0, row(jac, nz, l.c_adh_f));
         y[l.c_adh_r] = d.adh_r.re;
         drv.add_gradient(&grad1(&d.adh_r), 1.0, row(jac, nz, l.c_adh_r));
+        for (c, slip, limit) in self.slip_rows(&d) {
+            y[c] = slip.re / limit;
+            drv.add_gradient(&grad1(&slip), 1.0 / limit, row(jac, nz, c));
+        }
         for (k, &c) in l.c_motor[..l.n_motor].iter().enumerate() {
             let limit = &tr.motor.limits[k];
             y[c] = limit.re;
@@ -190,7 +194,10 @@ impl SingleTrack {
             seed2([z[l.u], z[l.v], z[l.om], z[l.de], tr.p_t.re + z[l.ph]]);
         let d = p.chassis(cu, cv, com, cde, cpw);
         let rates: HyperDual<5> = d.du * w[l.u] + d.dv * w[l.v] + d.dom * w[l.om];
-        let cons = d.adh_f * w[l.c_adh_f] + d.adh_r * w[l.c_adh_r];
+        let mut cons = d.adh_f * w[l.c_adh_f] + d.adh_r * w[l.c_adh_r];
+        for (c, slip, limit) in self.slip_rows(&d) {
+            cons = cons + slip * (w[c] / limit);
+        }
         a += rates.re;
         drv.add_gradient(&grad2(&rates), 1.0, &mut ga);
         let chassis = rates * tau + cons;

@@ -58,6 +58,11 @@ pub struct Layout {
     pub c_motor: [usize; MAX_MOTOR_LIMITS],
     /// Number of motor constraints (the d-q motor's current and voltage: 2).
     pub n_motor: usize,
+    /// Output row of the front slip limit (a tyre with a peak slip,
+    /// [`crate::TyreModel::peak_slip`]).
+    pub c_slip_f: Option<usize>,
+    /// Output row of the rear slip limit, likewise.
+    pub c_slip_r: Option<usize>,
     /// Output row of the running cost.
     pub l: usize,
 }
@@ -65,12 +70,13 @@ pub struct Layout {
 /// The largest `n_z` of any single-track layout.
 pub const MAX_NZ: usize = 15;
 /// The largest `n_y` of any single-track layout.
-pub const MAX_NY: usize = 17;
+pub const MAX_NY: usize = 19;
 
 impl Layout {
-    /// The layout for a battery on/off and a motor with `n_motor` limits
-    /// (at most [`MAX_MOTOR_LIMITS`]).
-    pub fn new(battery: bool, n_motor: usize) -> Self {
+    /// The layout for a battery on/off, a motor with `n_motor` limits (at
+    /// most [`MAX_MOTOR_LIMITS`]) and slip limits on the front and rear
+    /// tyres or not (`slip_limits`).
+    pub fn new(battery: bool, n_motor: usize, slip_limits: [bool; 2]) -> Self {
         assert!(
             n_motor <= MAX_MOTOR_LIMITS,
             "a motor has at most {MAX_MOTOR_LIMITS} limits"
@@ -109,6 +115,8 @@ impl Layout {
         for c in c_motor.iter_mut().take(n_motor) {
             *c = next_c();
         }
+        let c_slip_f = slip_limits[0].then(&mut next_c);
+        let c_slip_r = slip_limits[1].then(&mut next_c);
         let l = next_c();
         Self {
             nx,
@@ -136,6 +144,8 @@ impl Layout {
             c_ib,
             c_motor,
             n_motor,
+            c_slip_f,
+            c_slip_r,
             l,
         }
     }
@@ -147,7 +157,7 @@ mod tests {
 
     #[test]
     fn sizes() {
-        let full = Layout::new(true, 2);
+        let full = Layout::new(true, 2, [false; 2]);
         assert_eq!(
             (full.nx, full.nu, full.nc, full.nz, full.ny),
             (11, 4, 5, 15, 17)
@@ -157,9 +167,13 @@ mod tests {
             (Some(1), Some(8), 10, 14)
         );
         assert_eq!((full.c_adh_f, full.c_motor[1], full.l), (11, 15, 16));
-        let off = Layout::new(false, 0);
+        let off = Layout::new(false, 0, [false; 2]);
         assert_eq!((off.nx, off.nu, off.nc, off.nz, off.ny), (9, 3, 2, 12, 12));
         assert_eq!((off.u, off.ph, off.de, off.wd, off.jh), (1, 7, 8, 9, 11));
         assert!(full.nz <= MAX_NZ && full.ny <= MAX_NY);
+        let slips = Layout::new(true, 2, [true; 2]);
+        assert_eq!((slips.c_slip_f, slips.c_slip_r, slips.l), (Some(16), Some(17), 18));
+        assert_eq!(Layout::new(false, 0, [false, true]).c_slip_r, Some(11));
+        assert!(slips.ny <= MAX_NY);
     }
 }

@@ -91,7 +91,12 @@ impl SingleTrack {
                 ),
             ));
         }
-        let layout = Layout::new(battery, motor_limits.len());
+        let slip_limits = phys.slip_limits;
+        let layout = Layout::new(
+            battery,
+            motor_limits.len(),
+            slip_limits.map(|limit| limit.is_some()),
+        );
         let inf = f64::INFINITY;
 
         let mut states = vec![var("t_s", -inf, inf, 100.0, false)];
@@ -166,6 +171,12 @@ impl SingleTrack {
             constraints.push(pc("battery current i_b / i_b,dis", -chg / dis, 1.0));
         }
         constraints.extend(motor_limits);
+        if slip_limits[0].is_some() {
+            constraints.push(pc("front slip / peak slip", -1.0, 1.0));
+        }
+        if slip_limits[1].is_some() {
+            constraints.push(pc("rear slip / peak slip", -1.0, 1.0));
+        }
 
         let mut derived_names = vec!["ax_mps2", "ay_mps2", "i_b_A"];
         let motor_signals_len = motor_signals.len();
@@ -265,6 +276,9 @@ impl SingleTrack {
         for (k, &c) in l.c_motor[..l.n_motor].iter().enumerate() {
             y[c] = d.traction.motor.limits[k];
         }
+        for (c, slip, limit) in self.slip_rows(b) {
+            y[c] = slip / limit;
+        }
         y[l.l] = p.regularisation_rate(z[l.wd], z[l.jg], jb, z[l.jh]) * tp;
     }
 
@@ -286,6 +300,21 @@ impl SingleTrack {
             ),
             None => m.with_combination(4, &[(l.u, dpt[1]), (l.pg, eta_r * dpt[0]), (l.ph, 1.0)]),
         }
+    }
+
+    /// The slip-limit rows with the slip they bound and its limit.
+    fn slip_rows<'a, S: Copy>(
+        &'a self,
+        b: &'a Body<S>,
+    ) -> impl Iterator<Item = (usize, S, f64)> + 'a {
+        let l = &self.layout;
+        let [front, rear] = self.phys.slip_limits;
+        [
+            (l.c_slip_f, b.slip_f, front),
+            (l.c_slip_r, b.slip_r, rear),
+        ]
+        .into_iter()
+        .filter_map(|(c, slip, limit)| Some((c?, slip, limit?)))
     }
 
     fn max_discharge_current(&self) -> f64 {

@@ -41,6 +41,10 @@ pub struct Physics {
     pub n_r0: f64,
     /// Regularisation weight `r` (spec [R14]).
     pub reg: f64,
+    /// Largest `|slip|` of the front and rear tyres \[rad\]: the fraction
+    /// `slip_limit_of_peak` of their peak slips ([`TyreModel::peak_slip`]);
+    /// `None` for a tyre without a peak, or for no bound.
+    pub slip_limits: [Option<f64>; 2],
 }
 
 /// What the chassis block computes (time domain, vehicle frame).
@@ -74,6 +78,10 @@ pub struct Body<S> {
     pub adh_f: S,
     /// Rear adherence, likewise.
     pub adh_r: S,
+    /// Front slip angle \[rad\].
+    pub slip_f: S,
+    /// Rear slip angle \[rad\].
+    pub slip_r: S,
 }
 
 /// Everything the drive block (powertrain, then chassis) computes.
@@ -92,6 +100,10 @@ impl Physics {
     pub fn from_car(car: &Car) -> Self {
         let c = &car.chassis;
         let (n_f0, n_r0) = c.static_loads_n();
+        let (front, rear) = (car.tyres.front.build(), car.tyres.rear.build());
+        let fraction = car.numerics.slip_limit_of_peak;
+        let slip_limits = [front.peak_slip(), rear.peak_slip()]
+            .map(|peak| peak.filter(|_| fraction.is_finite()).map(|p| p * fraction));
         Self {
             m: c.mass_kg,
             h: c.cog_height_m,
@@ -101,13 +113,14 @@ impl Physics {
             cd: c.drag_factor_kgpm,
             g: c.gravity_mps2,
             width: c.width_m,
-            front: car.tyres.front.build(),
-            rear: car.tyres.rear.build(),
+            front,
+            rear,
             brakes: car.brakes.build(),
             pt: Powertrain::from_car(car),
             n_f0,
             n_r0,
             reg: car.numerics.regularisation,
+            slip_limits,
         }
     }
 
@@ -174,6 +187,8 @@ impl Physics {
             dom,
             adh_f,
             adh_r,
+            slip_f,
+            slip_r,
         }
     }
 
