@@ -56,5 +56,7 @@ fn continuation_reaches_the_optimum_of_the_direct_solve() {
     let continued = solve(&spec(MF, None));
     let direct = solve(&spec(MF, Some(&["qss", "pm", "st-dq"])));
     eprintln!("continued {continued} direct {direct}");
-    assert!((continued - direct).abs() < 2e-3, "{continued} {direct}");
+    // One optimum (the tyres' slips bounded below their peak; 4e-5 s apart
+    // when measured), not two of the flat region beyond the peak.
+    assert!((continued - direct).abs() < 2e-4, "{continued} {direct}");
 }

@@ -48,12 +48,12 @@ pub struct Numerics {
     pub point_mass_regularisation: f64,
     /// Bound on a tyre's `|slip|` in the single-track models, as a fraction
     /// [-] of its peak slip ([`crate::TyreModel::peak_slip`]; tyres without
-    /// a peak, as the spec's linear ones, are not bounded). Default 0.97,
-    /// where the Magic Formula's force is 99.99 % of its peak: at exactly
-    /// the peak the slip bound and the friction ellipse are active together
-    /// with parallel gradients and the solver stalls; beyond it lies a flat
-    /// region with local optima (docs/performance.md, "nonlinear tyres").
-    /// `inf`: no bound.
+    /// a peak, as the spec's linear ones, are not bounded). Default 0.95,
+    /// where the Magic Formula's force is 99.96 % of its peak: beyond the
+    /// peak lies a flat region with local optima, and at the peak itself
+    /// the friction ellipse, whose gradient in the slip vanishes there, is
+    /// active with the bound and the solver stalls (docs/performance.md,
+    /// "nonlinear tyres"). `inf`: no bound.
     pub slip_limit_of_peak: f64,
 }
 
@@ -63,7 +63,7 @@ impl Default for Numerics {
             smoothing_w: 500.0,
             regularisation: 1e-3,
             point_mass_regularisation: 0.0,
-            slip_limit_of_peak: 0.97,
+            slip_limit_of_peak: 0.95,
         }
     }
 }
@@ -78,7 +78,7 @@ impl Numerics {
             "point_mass_regularisation",
             self.point_mass_regularisation,
         )?;
-        if !(self.slip_limit_of_peak > 0.0) {
+        if self.slip_limit_of_peak.is_nan() || self.slip_limit_of_peak <= 0.0 {
             return Err(ModelError::invalid(
                 format!("{section}.slip_limit_of_peak"),
                 self.slip_limit_of_peak,

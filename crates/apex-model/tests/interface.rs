@@ -137,7 +137,7 @@ fn tyres_with_a_peak_bound_their_slips_below_it() {
     assert_eq!(rows.len(), 7);
     assert!(rows[5].name.starts_with("front slip") && rows[6].name.starts_with("rear slip"));
     assert!(rows[5..].iter().all(|c| (c.lower, c.upper) == (-1.0, 1.0)));
-    // the rows are the slips of spec section 5, over 0.97 of the peak slip
+    // the rows are the slips of spec section 5, over 0.95 of the peak slip
     let peak = (std::f64::consts::PI / 2.0 / 1.3).tan() / (20.0 / (1.3 * 1.05));
     let (a, b) = (1.15, 1.0);
     let mut rng = Rng::new(4);
@@ -145,7 +145,12 @@ fn tyres_with_a_peak_bound_their_slips_below_it() {
         let all = bounded.states().iter().chain(bounded.controls());
         all.clone().position(|v| v.name == n).unwrap()
     };
-    let (u, v, om, de) = (col("u_mps"), col("v_mps"), col("omega_radps"), col("delta_rad"));
+    let (u, v, om, de) = (
+        col("u_mps"),
+        col("v_mps"),
+        col("omega_radps"),
+        col("delta_rad"),
+    );
     let nx = bounded.states().len();
     for _ in 0..5 {
         let (z, road) = random_point(bounded.as_ref(), &mut rng);
@@ -153,8 +158,8 @@ fn tyres_with_a_peak_bound_their_slips_below_it() {
         bounded.eval(&z, &road, &mut y);
         let front = z[de] - (z[v] + a * z[om]) / z[u];
         let rear = (b * z[om] - z[v]) / z[u];
-        assert!((y[nx + 5] - front / (0.97 * peak)).abs() < 1e-12);
-        assert!((y[nx + 6] - rear / (0.97 * peak)).abs() < 1e-12);
+        assert!((y[nx + 5] - front / (0.95 * peak)).abs() < 1e-12);
+        assert!((y[nx + 6] - rear / (0.95 * peak)).abs() < 1e-12);
     }
     let e = Car::from_toml_str("[numerics]\nslip_limit_of_peak = 0.0\n")
         .unwrap_err()

@@ -663,7 +663,10 @@ mod tests {
             };
             let peak = t.peak_slip().unwrap();
             assert!(slope(&t, peak).abs() < 1e-6, "{e}: {}", slope(&t, peak));
-            assert!(slope(&t, 0.99 * peak) > 0.0 && slope(&t, 1.01 * peak) < 0.0, "{e}");
+            assert!(
+                slope(&t, 0.99 * peak) > 0.0 && slope(&t, 1.01 * peak) < 0.0,
+                "{e}"
+            );
             let top: f64 = t.lateral_force(peak, 4000.0);
             assert!((top - 1.05 * 4000.0).abs() < 1e-6, "{e}: {top}");
         }

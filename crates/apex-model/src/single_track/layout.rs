@@ -172,7 +172,10 @@ mod tests {
         assert_eq!((off.u, off.ph, off.de, off.wd, off.jh), (1, 7, 8, 9, 11));
         assert!(full.nz <= MAX_NZ && full.ny <= MAX_NY);
         let slips = Layout::new(true, 2, [true; 2]);
-        assert_eq!((slips.c_slip_f, slips.c_slip_r, slips.l), (Some(16), Some(17), 18));
+        assert_eq!(
+            (slips.c_slip_f, slips.c_slip_r, slips.l),
+            (Some(16), Some(17), 18)
+        );
         assert_eq!(Layout::new(false, 0, [false, true]).c_slip_r, Some(11));
         assert!(slips.ny <= MAX_NY);
     }

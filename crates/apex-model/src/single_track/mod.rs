@@ -309,12 +309,9 @@ impl SingleTrack {
     ) -> impl Iterator<Item = (usize, S, f64)> + 'a {
         let l = &self.layout;
         let [front, rear] = self.phys.slip_limits;
-        [
-            (l.c_slip_f, b.slip_f, front),
-            (l.c_slip_r, b.slip_r, rear),
-        ]
-        .into_iter()
-        .filter_map(|(c, slip, limit)| Some((c?, slip, limit?)))
+        [(l.c_slip_f, b.slip_f, front), (l.c_slip_r, b.slip_r, rear)]
+            .into_iter()
+            .filter_map(|(c, slip, limit)| Some((c?, slip, limit?)))
     }
 
     fn max_discharge_current(&self) -> f64 {
