@@ -56,7 +56,8 @@ fn continuation_reaches_the_optimum_of_the_direct_solve() {
     let continued = solve(&spec(MF, None));
     let direct = solve(&spec(MF, Some(&["qss", "pm", "st-dq"])));
     eprintln!("continued {continued} direct {direct}");
-    // One optimum (the tyres' slips bounded below their peak; 4e-5 s apart
-    // when measured), not two of the flat region beyond the peak.
+    // One optimum (the tyres' slips bounded below their peak), not two of
+    // the flat region beyond it; 1.3e-4 s apart when measured, as the
+    // linear tyres' cold solve ends apart from their homotopy's.
     assert!((continued - direct).abs() < 2e-4, "{continued} {direct}");
 }
