@@ -46,6 +46,15 @@ pub struct Numerics {
     /// `l = w ((F_x / (mu m g))^2 + (a_y / (mu g))^2) t'` (default 0: the
     /// point mass minimises the lap time alone).
     pub point_mass_regularisation: f64,
+    /// Bound on a tyre's `|slip|` in the single-track models, as a fraction
+    /// [-] of its peak slip ([`crate::TyreModel::peak_slip`]; tyres without
+    /// a peak, as the spec's linear ones, are not bounded). Default 0.95,
+    /// where the Magic Formula's force is 99.96 % of its peak: beyond the
+    /// peak lies a flat region with local optima, and at the peak itself
+    /// the friction ellipse, whose gradient in the slip vanishes there, is
+    /// active with the bound and the solver stalls (docs/performance.md,
+    /// "nonlinear tyres"). `inf`: no bound.
+    pub slip_limit_of_peak: f64,
 }
 
 impl Default for Numerics {
@@ -54,6 +63,7 @@ impl Default for Numerics {
             smoothing_w: 500.0,
             regularisation: 1e-3,
             point_mass_regularisation: 0.0,
+            slip_limit_of_peak: 0.95,
         }
     }
 }
@@ -67,7 +77,15 @@ impl Numerics {
             section,
             "point_mass_regularisation",
             self.point_mass_regularisation,
-        )
+        )?;
+        if self.slip_limit_of_peak.is_nan() || self.slip_limit_of_peak <= 0.0 {
+            return Err(ModelError::invalid(
+                format!("{section}.slip_limit_of_peak"),
+                self.slip_limit_of_peak,
+                "must be positive (inf: no bound)",
+            ));
+        }
+        Ok(())
     }
 }
 
