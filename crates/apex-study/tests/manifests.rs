@@ -23,8 +23,8 @@ fn shipped_experiments_load_and_validate() {
         // the baseline does not spell them out (duplicates are detected on
         // the case as written).
         ("sensitivity", 1 + 9 + 5 + 5 + 8, 0),
-        // Baseline + 4 steps x 2 schemes; the baseline is one of them.
-        ("mesh", 9, 1),
+        // Baseline + 4 steps x 3 schemes; the baseline is one of them.
+        ("mesh", 13, 1),
     ];
     for (name, cases, duplicates) in expected {
         let study = Study::load(experiment(name)).unwrap_or_else(|e| panic!("{e}"));
