@@ -359,6 +359,9 @@ pub struct LapRun {
     pub notes: Vec<String>,
     /// Mesh, scheme and final model: the signature of [`LapWarmStart`].
     pub signature: (usize, Scheme, String),
+    /// The symbolic analysis of the final stage's KKT matrix (`None` if
+    /// the solve kept none), which the sensitivities reuse.
+    pub analysis: Option<Arc<AnalysisCache>>,
 }
 
 impl LapRun {
@@ -520,8 +523,10 @@ impl LapSolver {
             strategy::add_lap_column(&mut lap.trajectory, prep.strategy.laps);
         }
         // (an empty cache, e.g. of faer's backend, leaves the kept one)
-        if let (false, Ok(mut kept)) = (lap.analysis.is_empty(), self.analysis.lock()) {
-            *kept = Some(Arc::new(std::mem::take(&mut lap.analysis)));
+        let analysis =
+            (!lap.analysis.is_empty()).then(|| Arc::new(std::mem::take(&mut lap.analysis)));
+        if let (Some(analysis), Ok(mut kept)) = (&analysis, self.analysis.lock()) {
+            *kept = Some(analysis.clone());
         }
         Ok(LapRun {
             prepared: prep,
@@ -529,6 +534,7 @@ impl LapSolver {
             solve_time_s: clock.elapsed().as_secs_f64(),
             notes,
             signature,
+            analysis,
         })
     }
 }

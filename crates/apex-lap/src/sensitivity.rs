@@ -104,7 +104,13 @@ pub fn car_parameters(car: &Car) -> Vec<(String, f64)> {
 
 /// `car` with the field `path` set to `value`, validated.
 pub fn car_with(car: &Car, path: &str, value: f64) -> Result<Car, String> {
-    let mut table = toml::Table::try_from(car).map_err(|e| e.to_string())?;
+    let table = toml::Table::try_from(car).map_err(|e| e.to_string())?;
+    car_from_table(table, path, value)
+}
+
+/// The car of the TOML `table` (a car serialised) with the field `path`
+/// set to `value`, validated.
+fn car_from_table(mut table: toml::Table, path: &str, value: f64) -> Result<Car, String> {
     let parts = crate::overrides::split_path(path)?;
     crate::overrides::set_path(&mut table, &parts, toml::Value::Float(value))?;
     let car: Car = table
@@ -144,7 +150,8 @@ pub fn unit_of(path: &str) -> &'static str {
 pub struct SensitivityContext<'a> {
     problem: &'a LapProblem,
     solution: &'a apex_nlp::Solution,
-    car: &'a Car,
+    /// The car serialised once, for its variants.
+    car_table: toml::Table,
     spec: &'a LapSpec,
     kkt: KktSensitivity,
     adjoint: Adjoint,
@@ -194,7 +201,11 @@ impl<'a> SensitivityContext<'a> {
         if !run.lap.converged() {
             return Err("sensitivities need a converged solve".into());
         }
-        let mut kkt = KktSensitivity::at_solution(problem, solution).map_err(|e| e.to_string())?;
+        let kkt = match &run.analysis {
+            Some(analysis) => KktSensitivity::at_solution_with(problem, solution, analysis),
+            None => KktSensitivity::at_solution(problem, solution),
+        };
+        let mut kkt = kkt.map_err(|e| e.to_string())?;
         let grad_t = problem
             .lap_time_gradient(&solution.x)
             .map_err(|e| e.0.clone())?;
@@ -202,7 +213,7 @@ impl<'a> SensitivityContext<'a> {
         Ok(Self {
             problem,
             solution,
-            car: &run.prepared.car,
+            car_table: toml::Table::try_from(&run.prepared.car).map_err(|e| e.to_string())?,
             spec,
             kkt,
             adjoint,
@@ -238,7 +249,7 @@ impl<'a> SensitivityContext<'a> {
         h: f64,
     ) -> Result<(f64, f64), String> {
         let mut eval = |v: f64| -> Result<apex_ocp::ProbeValue, String> {
-            let model = self.model(&car_with(self.car, path, v)?)?;
+            let model = self.model(&car_from_table(self.car_table.clone(), path, v)?)?;
             probe.evaluate(model.as_ref()).map_err(|e| e.0)
         };
         let mut dt = 0.0;
@@ -250,12 +261,59 @@ impl<'a> SensitivityContext<'a> {
         Ok((dt, dj))
     }
 
+    /// `(dT*/dp, dJ*/dp)` of each car field `(path, value)` of `fields`,
+    /// as [`SensitivityContext::parameter`] with the [`default_step`]: the
+    /// central differences' models in one pass over the points
+    /// ([`Probe::evaluate_all`]); a field with a side that is not a valid
+    /// car or cannot be evaluated, one by one (one-sided differences).
+    pub fn parameters(
+        &self,
+        probe: &Probe<'_>,
+        fields: &[(String, f64)],
+    ) -> Result<Vec<(f64, f64)>, String> {
+        let mut central = Vec::new();
+        let mut models = Vec::new();
+        for (i, (path, value)) in fields.iter().enumerate() {
+            let h = default_step(*value);
+            let side = |v: f64| -> Result<Arc<dyn VehicleModel>, String> {
+                self.model(&car_from_table(self.car_table.clone(), path, v)?)
+            };
+            if let (Ok(plus), Ok(minus)) = (side(value + h), side(value - h)) {
+                central.push((i, h));
+                models.extend([plus, minus]);
+            }
+        }
+        let refs: Vec<&dyn VehicleModel> = models.iter().map(|m| m.as_ref()).collect();
+        let mut values = probe.evaluate_all(&refs).into_iter();
+        let mut out = vec![None; fields.len()];
+        for (i, h) in central {
+            // (a side that cannot be evaluated: one-sided, below)
+            if let (Some(Ok(plus)), Some(Ok(minus))) = (values.next(), values.next()) {
+                let (cp, cm) = (0.5 / h, -0.5 / h);
+                out[i] = Some((
+                    cp * plus.adjoint + cm * minus.adjoint,
+                    cp * plus.lagrangian + cm * minus.lagrangian,
+                ));
+            }
+        }
+        fields
+            .iter()
+            .zip(out)
+            .map(|((path, value), done)| match done {
+                Some(d) => Ok(d),
+                None => self
+                    .parameter(probe, path, *value, default_step(*value))
+                    .map_err(|e| format!("{path}: {e}")),
+            })
+            .collect()
+    }
+
     /// `dx*/dp` (scaled NLP variables) of the car field `path`: one solve
     /// with the factorisation at the solution.
     pub fn trajectory_derivative(&mut self, path: &str, value: f64) -> Result<Vec<f64>, String> {
         let h = default_step(value);
         let data = |v: f64| -> Result<NlpData, String> {
-            let model = self.model(&car_with(self.car, path, v)?)?;
+            let model = self.model(&car_from_table(self.car_table.clone(), path, v)?)?;
             self.problem
                 .data_with(model.as_ref(), &self.solution.x, &self.solution.lambda)
                 .map_err(|e| e.0)
@@ -268,6 +326,11 @@ impl<'a> SensitivityContext<'a> {
     /// The shift the factorisation needed.
     pub fn kkt_shift(&self) -> f64 {
         self.kkt.shift()
+    }
+
+    /// Whether the factorisation reused the solve's symbolic analysis.
+    pub fn analysis_reused(&self) -> bool {
+        self.kkt.analysis_reused()
     }
 }
 
@@ -293,11 +356,10 @@ pub fn sensitivities(run: &LapRun, spec: &LapSpec) -> Result<SensitivityReport, 
     let clock = Instant::now();
     let ctx = SensitivityContext::new(run, spec)?;
     let probe = ctx.probe()?;
+    let fields = car_parameters(&run.prepared.car);
+    let derivatives = ctx.parameters(&probe, &fields)?;
     let mut parameters = Vec::new();
-    for (path, value) in car_parameters(&run.prepared.car) {
-        let (dt, dj) = ctx
-            .parameter(&probe, &path, value, default_step(value))
-            .map_err(|e| format!("{path}: {e}"))?;
+    for ((path, value), (dt, dj)) in fields.into_iter().zip(derivatives) {
         parameters.push(ParameterSensitivity {
             unit: unit_of(&path).to_string(),
             effect_1pct_s: 0.01 * value * dt,

@@ -50,8 +50,25 @@ fn lap_time_with(solver: &LapSolver, run: &LapRun, path: &str, value: f64) -> f6
 fn lap_time_derivatives_match_finite_differences_of_re_solves() {
     let solver = LapSolver::new();
     let s0 = spec(toml::Table::new());
-    let run = solve(&solver, &s0, None);
+    let mut run = solve(&solver, &s0, None);
     let report = sensitivities(&run, &s0).unwrap();
+    // With an analysis of its own instead of the solve's (another order,
+    // other rounding): the same values to 1e-8 of the largest effect.
+    let kept = run.analysis.take();
+    assert!(kept.is_some());
+    let own = sensitivities(&run, &s0).unwrap();
+    run.analysis = kept;
+    let largest = report.parameters[0].effect_1pct_s.abs();
+    for p in &report.parameters {
+        let q = own.parameters.iter().find(|q| q.path == p.path).unwrap();
+        assert!(
+            (p.effect_1pct_s - q.effect_1pct_s).abs() <= 1e-8 * largest,
+            "{}: {} against {}",
+            p.path,
+            p.effect_1pct_s,
+            q.effect_1pct_s
+        );
+    }
     let paths = [
         "chassis.mass_kg",
         "chassis.drag_factor_kgpm",
@@ -114,12 +131,23 @@ fn model_differences_are_exact_to_one_part_in_a_million() {
     let s0 = spec(toml::Table::new());
     let run = solve(&solver, &s0, None);
     let ctx = SensitivityContext::new(&run, &s0).unwrap();
+    assert!(ctx.analysis_reused(), "the solve's analysis serves");
     let probe = ctx.probe().unwrap();
     let t0 = run.lap.trajectory.lap_time;
+    let fields = apex_lap::sensitivity::car_parameters(&run.prepared.car);
+    // all the fields' model passes in one: the same as one by one
+    let together = ctx.parameters(&probe, &fields).unwrap();
     let mut checked = 0;
-    for (path, value) in apex_lap::sensitivity::car_parameters(&run.prepared.car) {
+    for ((path, value), together) in fields.into_iter().zip(together) {
         let h = default_step(value);
         let d = |h: f64| ctx.parameter(&probe, &path, value, h).unwrap();
+        let alone = d(h);
+        for (a, b) in [(alone.0, together.0), (alone.1, together.1)] {
+            assert!(
+                (a - b).abs() <= 1e-12 * a.abs(),
+                "{path}: {a} alone, {b} together"
+            );
+        }
         let (d1, d2) = (d(h), d(0.5 * h));
         let richardson = |a: f64, b: f64| (4.0 * b - a) / 3.0;
         let (rt, rj) = (richardson(d1.0, d2.0), richardson(d1.1, d2.1));

@@ -28,8 +28,10 @@
 //! factorised once here (one symbolic analysis and one factorisation);
 //! every solve is refined on the unregularised matrix.
 
+use crate::kkt::Pattern;
 use crate::linsolve::{Backend, Inertia, LdlSolver, Multifrontal, OrderingKind, Relaxation};
-use crate::{Nlp, Solution};
+use crate::setup::{NONE, RowKind, Setup, read_problem};
+use crate::{AnalysisCache, Nlp, Solution};
 
 /// Derivatives of an NLP's data in one parameter at fixed `(x, lambda)`.
 #[derive(Clone, Debug, PartialEq)]
@@ -100,7 +102,11 @@ impl Adjoint {
 pub struct KktSensitivity {
     n: usize,
     m: usize,
-    fixed: Vec<bool>,
+    /// Free variable `k` is variable `free[k]`; the matrix has the free
+    /// variables first, then every row (the solver's `K`).
+    free: Vec<usize>,
+    /// Variable `j` is free variable `free_of[j]`, or [`NONE`] if fixed.
+    free_of: Vec<usize>,
     /// Rows with no finite bound: `dlambda = 0`, no Jacobian entries.
     free_row: Vec<bool>,
     equality: Vec<bool>,
@@ -108,13 +114,18 @@ pub struct KktSensitivity {
     sigma_xu: Vec<f64>,
     sigma_gl: Vec<f64>,
     sigma_gu: Vec<f64>,
-    /// Entries `(row, col, value)` of the unshifted matrix, lower triangle.
+    /// Entries `(row, col, value)` of the unshifted matrix (one triangle),
+    /// in the order of the pattern ([`Pattern`]).
     entries: Vec<(usize, usize, f64)>,
-    /// Couplings of the fixed variables: `(row, fixed col, value)`.
+    /// The value slot of every entry.
+    slot: Vec<usize>,
+    /// Couplings of the fixed variables: `(row of the matrix, fixed
+    /// variable, value)`.
     fixed_coupling: Vec<(usize, usize, f64)>,
     backend: Backend,
     inertia: Inertia,
     shift: f64,
+    analysis_reused: bool,
 }
 
 impl std::fmt::Debug for KktSensitivity {
@@ -124,6 +135,7 @@ impl std::fmt::Debug for KktSensitivity {
             .field("m", &self.m)
             .field("inertia", &self.inertia)
             .field("shift", &self.shift)
+            .field("analysis_reused", &self.analysis_reused)
             .finish_non_exhaustive()
     }
 }
@@ -152,10 +164,29 @@ fn sigma(z: f64, gap: f64, mu: f64) -> f64 {
 }
 
 impl KktSensitivity {
-    /// Builds and factorises the system at the converged `solution` of `nlp`.
-    pub fn at_solution<P: Nlp + ?Sized>(
-        nlp: &P,
+    /// Builds and factorises the system at the converged `solution` of
+    /// `nlp`, with a symbolic analysis of its own.
+    pub fn at_solution(nlp: &dyn Nlp, solution: &Solution) -> Result<Self, SensitivityError> {
+        Self::build(nlp, solution, None)
+    }
+
+    /// As [`KktSensitivity::at_solution`], with the symbolic analysis kept
+    /// in `analysis` by the solve of `nlp` ([`crate::solve_with_cache`])
+    /// when it has this matrix's pattern: the system is the solver's `K`
+    /// (free variables, then the rows), so no ordering is computed. With
+    /// another pattern (or an empty cache) it analyses its own.
+    pub fn at_solution_with(
+        nlp: &dyn Nlp,
         solution: &Solution,
+        analysis: &AnalysisCache,
+    ) -> Result<Self, SensitivityError> {
+        Self::build(nlp, solution, Some(analysis))
+    }
+
+    fn build(
+        nlp: &dyn Nlp,
+        solution: &Solution,
+        analysis: Option<&AnalysisCache>,
     ) -> Result<Self, SensitivityError> {
         if !solution.status.is_converged() {
             return Err(SensitivityError::NotConverged(format!(
@@ -163,41 +194,34 @@ impl KktSensitivity {
                 solution.status
             )));
         }
-        let dims = nlp.dims();
-        let (n, m) = (dims.n, dims.m);
-        let (mut xl, mut xu) = (vec![0.0; n], vec![0.0; n]);
-        let (mut gl, mut gu) = (vec![0.0; m], vec![0.0; m]);
-        nlp.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
+        let eval = |e: crate::EvalError| SensitivityError::Evaluation(e.0);
+        // Infinite bounds only: the bounds as the solution's multipliers see them.
+        let setup = read_problem(nlp, f64::INFINITY)
+            .map_err(|e| SensitivityError::Evaluation(e.to_string()))?;
+        let (n, m) = (setup.n_full, setup.m);
+        let (xl, xu, gl, gu) = (&setup.x_l, &setup.x_u, &setup.g_l, &setup.g_u);
         let x = &solution.x;
         let mu = solution.mu.max(MU_FLOOR);
-        let eval = |e: crate::EvalError| SensitivityError::Evaluation(e.0);
         let mut g = vec![0.0; m];
         nlp.constraints(x, &mut g).map_err(eval)?;
-        let mut jr = vec![0; dims.nnz_jacobian];
-        let mut jc = vec![0; dims.nnz_jacobian];
-        nlp.jacobian_structure(&mut jr, &mut jc);
-        let mut jv = vec![0.0; dims.nnz_jacobian];
+        let mut jv = vec![0.0; setup.jac_rows.len()];
         nlp.jacobian_values(x, &mut jv).map_err(eval)?;
-        let mut hr = vec![0; dims.nnz_hessian];
-        let mut hc = vec![0; dims.nnz_hessian];
-        nlp.hessian_structure(&mut hr, &mut hc);
-        let mut hv = vec![0.0; dims.nnz_hessian];
+        let mut hv = vec![0.0; setup.hess_rows.len()];
         nlp.hessian_values(x, 1.0, &solution.lambda, &mut hv)
             .map_err(eval)?;
 
-        #[allow(clippy::float_cmp)]
-        let fixed: Vec<bool> = (0..n).map(|j| xl[j] == xu[j]).collect();
         let sigma_xl: Vec<f64> = (0..n)
             .map(|j| sigma(solution.z_lower[j], x[j] - xl[j], mu))
             .collect();
         let sigma_xu: Vec<f64> = (0..n)
             .map(|j| sigma(solution.z_upper[j], xu[j] - x[j], mu))
             .collect();
-        #[allow(clippy::float_cmp)]
-        let equality: Vec<bool> = (0..m).map(|i| gl[i] == gu[i]).collect();
-        let free_row: Vec<bool> = (0..m)
-            .map(|i| !gl[i].is_finite() && !gu[i].is_finite())
+        let equality: Vec<bool> = setup
+            .row_kind
+            .iter()
+            .map(|&k| k == RowKind::Equality)
             .collect();
+        let free_row: Vec<bool> = setup.row_kind.iter().map(|&k| k == RowKind::Free).collect();
         let lambda = &solution.lambda;
         let sigma_gl: Vec<f64> = (0..m)
             .map(|i| sigma((-lambda[i]).max(0.0), g[i] - gl[i], mu))
@@ -206,35 +230,11 @@ impl KktSensitivity {
             .map(|i| sigma(lambda[i].max(0.0), gu[i] - g[i], mu))
             .collect();
 
-        let mut entries = Vec::with_capacity(hv.len() + jv.len() + n + m);
-        let mut fixed_coupling = Vec::new();
-        for k in 0..hv.len() {
-            let (r, c) = (hr[k].max(hc[k]), hr[k].min(hc[k]));
-            match (fixed[r], fixed[c]) {
-                (false, false) => entries.push((r, c, hv[k])),
-                (false, true) => fixed_coupling.push((r, c, hv[k])),
-                (true, false) => fixed_coupling.push((c, r, hv[k])),
-                (true, true) => {}
-            }
-        }
-        for j in 0..n {
-            let d = if fixed[j] {
-                1.0
-            } else {
-                sigma_xl[j] + sigma_xu[j]
-            };
-            entries.push((j, j, d));
-        }
-        for k in 0..jv.len() {
-            let (r, c) = (jr[k], jc[k]);
-            if free_row[r] {
-                continue;
-            }
-            if fixed[c] {
-                fixed_coupling.push((n + r, c, jv[k]));
-            } else {
-                entries.push((n + r, c, jv[k]));
-            }
+        let nf = setup.free.len();
+        let pattern = Pattern::of(&setup);
+        let mut entries = Vec::with_capacity(pattern.entries.len());
+        for (k, &j) in setup.free.iter().enumerate() {
+            entries.push((k, k, sigma_xl[j] + sigma_xu[j]));
         }
         for i in 0..m {
             let d = if free_row[i] {
@@ -245,19 +245,50 @@ impl KktSensitivity {
                 let s = sigma_gl[i] + sigma_gu[i];
                 if s > 0.0 { -1.0 / s } else { -1e30 }
             };
-            entries.push((n + i, n + i, d));
+            entries.push((nf + i, nf + i, d));
+        }
+        for &(k, r, c, _) in &pattern.hess {
+            entries.push((r, c, hv[k]));
+        }
+        for &(k, i, c, _) in &pattern.jac {
+            entries.push((nf + i, c, jv[k]));
+        }
+        let mut fixed_coupling = Vec::new();
+        for (k, (&r, &c)) in setup.hess_rows.iter().zip(&setup.hess_cols).enumerate() {
+            match (setup.free_of[r], setup.free_of[c]) {
+                (NONE, NONE) => {}
+                (fr, NONE) => fixed_coupling.push((fr, c, hv[k])),
+                (NONE, fc) => fixed_coupling.push((fc, r, hv[k])),
+                _ => {}
+            }
+        }
+        for (k, (&i, &j)) in setup.jac_rows.iter().zip(&setup.jac_cols).enumerate() {
+            if setup.free_of[j] == NONE && !free_row[i] {
+                fixed_coupling.push((nf + i, j, jv[k]));
+            }
         }
 
-        let pairs: Vec<(usize, usize)> = entries.iter().map(|&(r, c, _)| (r, c)).collect();
-        // One AMD analysis (the solver's `Cheapest` analyses two orders).
-        let (backend, slot) =
-            Multifrontal::new(n + m, &pairs, OrderingKind::Amd, Relaxation::default())
-                .map(|(s, slot)| (Backend::Multifrontal(s), slot))
-                .map_err(|e| SensitivityError::Factorisation(e.to_string()))?;
+        let dim = nf + m;
+        let kept = analysis.and_then(|a| a.analysis_for(dim, &pattern.entries));
+        let analysis_reused = kept.is_some();
+        let (backend, slot) = match kept {
+            Some((backend, slot)) => (backend, slot.to_vec()),
+            // One AMD analysis (the solver's `Cheapest` analyses two orders).
+            None => Multifrontal::new(
+                dim,
+                &pattern.entries,
+                OrderingKind::Amd,
+                Relaxation::default(),
+            )
+            .map(|(s, slot)| (Backend::Multifrontal(s), slot))
+            .map_err(|e| SensitivityError::Factorisation(e.to_string()))?,
+        };
+        let Setup { free, free_of, .. } = setup;
         let mut this = Self {
             n,
             m,
-            fixed,
+            free,
+            free_of,
             free_row,
             equality,
             sigma_xl,
@@ -265,28 +296,30 @@ impl KktSensitivity {
             sigma_gl,
             sigma_gu,
             entries,
+            slot,
             fixed_coupling,
             backend,
             inertia: Inertia::default(),
             shift: 0.0,
+            analysis_reused,
         };
-        this.factor(&slot)?;
+        this.factor()?;
         Ok(this)
     }
 
     /// Factorises `K + shift` for the smallest shift (0, then growing
-    /// primal and dual shifts) that gives `n` positive and `m` negative
-    /// pivots; the shift is only a preconditioner, refinement solves the
-    /// unshifted system.
-    fn factor(&mut self, slot: &[usize]) -> Result<(), SensitivityError> {
-        let n = self.n;
+    /// primal and dual shifts) that gives one positive pivot per free
+    /// variable and `m` negative ones; the shift is only a preconditioner,
+    /// refinement solves the unshifted system.
+    fn factor(&mut self) -> Result<(), SensitivityError> {
+        let nf = self.free.len();
         let mut last = String::new();
         for shift in [0.0f64, 1e-10, 1e-8, 1e-6, 1e-4] {
             let values = self.backend.values_mut();
             values.fill(0.0);
-            for (&(r, c, v), &s) in self.entries.iter().zip(slot) {
+            for (&(r, c, v), &s) in self.entries.iter().zip(&self.slot) {
                 let reg = if r == c {
-                    if r < n {
+                    if r < nf {
                         shift
                     } else {
                         -shift.max(DUAL_REGULARISATION)
@@ -297,12 +330,12 @@ impl KktSensitivity {
                 values[s] += v + reg;
             }
             match self.backend.factor() {
-                Ok(inertia) if inertia.positive == n && inertia.negative == self.m => {
+                Ok(inertia) if inertia.positive == nf && inertia.negative == self.m => {
                     self.inertia = inertia;
                     self.shift = shift;
                     return Ok(());
                 }
-                Ok(inertia) => last = format!("inertia {inertia:?} (n = {n}, m = {})", self.m),
+                Ok(inertia) => last = format!("inertia {inertia:?} (n = {nf}, m = {})", self.m),
                 Err(e) => last = e.to_string(),
             }
         }
@@ -320,7 +353,13 @@ impl KktSensitivity {
         self.shift
     }
 
-    /// `y = K v` with the unshifted matrix (fixed rows: identity).
+    /// Whether the symbolic analysis came from the solver's cache
+    /// ([`KktSensitivity::at_solution_with`]).
+    pub fn analysis_reused(&self) -> bool {
+        self.analysis_reused
+    }
+
+    /// `y = K v` with the unshifted matrix.
     fn product(&self, v: &[f64], y: &mut [f64]) {
         y.fill(0.0);
         for &(r, c, a) in &self.entries {
@@ -331,11 +370,11 @@ impl KktSensitivity {
         }
     }
 
-    /// Solves `K w = rhs` in place, with up to five refinement steps on the
-    /// unshifted matrix.
-    pub fn solve_in_place(&mut self, rhs: &mut [f64]) {
+    /// Solves `K w = rhs` in place (free variables, then rows), with up to
+    /// five refinement steps on the unshifted matrix.
+    fn solve_in_place(&mut self, rhs: &mut [f64]) {
         let b = rhs.to_vec();
-        self.solve_factored(rhs);
+        self.backend.solve_in_place(rhs);
         let norm_b = b.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(1e-300);
         let mut r = vec![0.0; b.len()];
         for _ in 0..5 {
@@ -347,34 +386,26 @@ impl KktSensitivity {
             if norm_r <= 1e-14 * norm_b {
                 break;
             }
-            self.solve_factored(&mut r);
+            self.backend.solve_in_place(&mut r);
             for (w, d) in rhs.iter_mut().zip(&r) {
                 *w += d;
             }
         }
     }
 
-    /// One solve with the factorisation.
-    fn solve_factored(&mut self, v: &mut [f64]) {
-        self.backend.solve_in_place(v);
-    }
-
     /// The right-hand side of the system for the data derivative `d`
-    /// (length `n + m`; the fixed variables' couplings moved to the right).
-    pub fn rhs(&self, d: &DataDerivative) -> Vec<f64> {
-        let (n, m) = (self.n, self.m);
-        let mut rhs = vec![0.0; n + m];
-        for j in 0..n {
-            rhs[j] = if self.fixed[j] {
-                d.x_lower[j]
-            } else {
-                -d.grad_lagrangian[j]
-                    + bound_term(self.sigma_xl[j], d.x_lower[j])
-                    + bound_term(self.sigma_xu[j], d.x_upper[j])
-            };
+    /// (free variables, then rows; the fixed variables' couplings moved to
+    /// the right).
+    fn rhs(&self, d: &DataDerivative) -> Vec<f64> {
+        let nf = self.free.len();
+        let mut rhs = vec![0.0; nf + self.m];
+        for (k, &j) in self.free.iter().enumerate() {
+            rhs[k] = -d.grad_lagrangian[j]
+                + bound_term(self.sigma_xl[j], d.x_lower[j])
+                + bound_term(self.sigma_xu[j], d.x_upper[j]);
         }
-        for i in 0..m {
-            rhs[n + i] = if self.free_row[i] {
+        for i in 0..self.m {
+            rhs[nf + i] = if self.free_row[i] {
                 0.0
             } else if self.equality[i] {
                 -d.constraints[i] + d.g_lower[i]
@@ -395,13 +426,14 @@ impl KktSensitivity {
     pub fn directional(&mut self, d: &DataDerivative) -> (Vec<f64>, Vec<f64>) {
         let mut w = self.rhs(d);
         self.solve_in_place(&mut w);
-        for j in 0..self.n {
-            if self.fixed[j] {
-                w[j] = d.x_lower[j];
-            }
-        }
-        let lambda = w.split_off(self.n);
-        (w, lambda)
+        let dx = (0..self.n)
+            .map(|j| match self.free_of[j] {
+                NONE => d.x_lower[j],
+                k => w[k],
+            })
+            .collect();
+        let lambda = w.split_off(self.free.len());
+        (dx, lambda)
     }
 
     /// The adjoint of the functional `phi(x)` with gradient `grad` (length
@@ -409,20 +441,20 @@ impl KktSensitivity {
     /// every data derivative `d`; one solve for all parameters.
     pub fn adjoint(&mut self, grad: &[f64]) -> Adjoint {
         let (n, m) = (self.n, self.m);
-        let mut a = vec![0.0; n + m];
-        for j in 0..n {
-            if !self.fixed[j] {
-                a[j] = grad[j];
-            }
-        }
-        self.solve_in_place(&mut a);
-        for j in 0..n {
-            if self.fixed[j] {
-                a[j] = 0.0;
-            }
-        }
+        let nf = self.free.len();
+        let mut w: Vec<f64> = self.free.iter().map(|&j| grad[j]).collect();
+        w.resize(nf + m, 0.0);
+        self.solve_in_place(&mut w);
+        // the adjoint over all variables, zero at the fixed ones
+        let a: Vec<f64> = (0..n)
+            .map(|j| match self.free_of[j] {
+                NONE => 0.0,
+                k => w[k],
+            })
+            .collect();
+        let a_row = &w[nf..];
         let mut out = Adjoint {
-            grad_lagrangian: (0..n).map(|j| -a[j]).collect(),
+            grad_lagrangian: a.iter().map(|v| -v).collect(),
             constraints: vec![0.0; m],
             x_lower: (0..n).map(|j| a[j] * self.sigma_xl[j]).collect(),
             x_upper: (0..n).map(|j| a[j] * self.sigma_xu[j]).collect(),
@@ -430,7 +462,7 @@ impl KktSensitivity {
             g_upper: vec![0.0; m],
         };
         for i in 0..m {
-            let ai = a[n + i];
+            let ai = a_row[i];
             if self.free_row[i] {
                 continue;
             }
@@ -448,13 +480,13 @@ impl KktSensitivity {
         // A fixed variable moves with its bound: its own gradient entry,
         // and its couplings moved to the right-hand side.
         for j in 0..n {
-            if self.fixed[j] {
+            if self.free_of[j] == NONE {
                 out.x_lower[j] = grad[j];
                 out.x_upper[j] = 0.0;
             }
         }
         for &(r, c, v) in &self.fixed_coupling {
-            out.x_lower[c] -= a[r] * v;
+            out.x_lower[c] -= w[r] * v;
         }
         out
     }
@@ -468,7 +500,7 @@ fn bound_term(sigma: f64, db: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Dims, EvalError, Settings, solve};
+    use crate::{Dims, EvalError, NoObserver, Settings, solve, solve_with_cache};
 
     /// `min (x0 - p)^2 + (x1 - 2)^2 + x0 x1 / 4` s.t. `x0 + x1 <= p + 1`,
     /// `x1 >= q`: an active constraint, an active bound, a parameter in
@@ -584,5 +616,43 @@ mod tests {
                 dx[0]
             );
         }
+    }
+
+    #[test]
+    fn the_solvers_kept_analysis_gives_the_standalone_sensitivities() {
+        let (p, q) = (3.0, 1.5);
+        let nlp = Param { p, q };
+        // pairs chosen from values are not kept: none offered
+        let settings = Settings {
+            tol: 1e-12,
+            print_level: 0,
+            linsolve_pivot_pairs: false,
+            ..Settings::default()
+        };
+        let mut cache = AnalysisCache::new();
+        let s0 = solve_with_cache(&nlp, &settings, &mut NoObserver, &mut cache).unwrap();
+        assert!(!cache.is_empty());
+        let mut own = KktSensitivity::at_solution(&nlp, &s0).unwrap();
+        let mut kept = KktSensitivity::at_solution_with(&nlp, &s0, &cache).unwrap();
+        assert!(!own.analysis_reused() && kept.analysis_reused());
+        for in_p in [true, false] {
+            let d = derivative(in_p);
+            let ((dx0, dl0), (dx1, dl1)) = (own.directional(&d), kept.directional(&d));
+            for (a, b) in dx0.iter().chain(&dl0).zip(dx1.iter().chain(&dl1)) {
+                assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "{a} against {b}");
+            }
+        }
+        let (a0, a1) = (own.adjoint(&[1.0, 0.0]), kept.adjoint(&[1.0, 0.0]));
+        for in_p in [true, false] {
+            let d = derivative(in_p);
+            assert!((a0.apply(&d) - a1.apply(&d)).abs() < 1e-12);
+        }
+        // another problem's analysis is not taken
+        let other = AnalysisCache::new();
+        assert!(
+            !KktSensitivity::at_solution_with(&nlp, &s0, &other)
+                .unwrap()
+                .analysis_reused()
+        );
     }
 }

@@ -89,6 +89,23 @@ impl AnalysisCache {
         Some(kept)
     }
 
+    /// A copy of the kept analysis and its value slots, if it was computed
+    /// for a matrix of dimension `dim` with the entries `entries` (in that
+    /// order), whatever the factorisation settings: the matrix at a
+    /// solution that [`crate::KktSensitivity`] factorises once. `None` for
+    /// another pattern, an empty cache or faer's backend (not copyable).
+    pub(crate) fn analysis_for(
+        &self,
+        dim: usize,
+        entries: &[(usize, usize)],
+    ) -> Option<(Backend, &[usize])> {
+        let kept = self.kept.as_ref()?;
+        if kept.key.dim != dim || kept.key.entries != entries || kept.ldl.is_paired() {
+            return None;
+        }
+        Some((kept.ldl.try_clone()?, &kept.slot))
+    }
+
     pub(crate) fn keep(&mut self, kept: Kept) {
         self.kept = Some(kept);
     }

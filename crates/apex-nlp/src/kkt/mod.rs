@@ -140,6 +140,49 @@ pub(crate) struct Kkt {
     key: Option<(Key, Vec<usize>)>,
 }
 
+/// The pattern of `K`: its entries in the order the symbolic analysis (and
+/// an [`AnalysisCache`]'s key) takes them, the diagonal first, then the
+/// kept Hessian entries, then the kept Jacobian entries.
+pub(crate) struct Pattern {
+    /// `(row, col)` of every entry, upper triangle.
+    pub entries: Vec<(usize, usize)>,
+    /// `(position in the Hessian values, free row, free col, position in
+    /// entries)` of the Hessian entries between free variables.
+    pub hess: Vec<(usize, usize, usize, usize)>,
+    /// `(position in the Jacobian values, row, free col, position in
+    /// entries)` of the Jacobian entries of free columns in active rows.
+    pub jac: Vec<(usize, usize, usize, usize)>,
+}
+
+impl Pattern {
+    /// The pattern of `K` for `setup` (free variables, then all rows).
+    pub fn of(setup: &Setup) -> Self {
+        let n = setup.free.len();
+        let dim = n + setup.m;
+        let mut entries = Vec::with_capacity(dim + setup.hess_rows.len() + setup.jac_rows.len());
+        for i in 0..dim {
+            entries.push((i, i));
+        }
+        let mut hess = Vec::with_capacity(setup.hess_rows.len());
+        for (k, (&r, &c)) in setup.hess_rows.iter().zip(&setup.hess_cols).enumerate() {
+            let (fr, fc) = (setup.free_of[r], setup.free_of[c]);
+            if fr != NONE && fc != NONE {
+                hess.push((k, fr, fc, entries.len()));
+                entries.push((fr.min(fc), fr.max(fc)));
+            }
+        }
+        let mut jac = Vec::with_capacity(setup.jac_rows.len());
+        for (k, (&i, &j)) in setup.jac_rows.iter().zip(&setup.jac_cols).enumerate() {
+            let fj = setup.free_of[j];
+            if fj != NONE && setup.row_kind[i] != RowKind::Free {
+                jac.push((k, i, fj, entries.len()));
+                entries.push((fj, n + i));
+            }
+        }
+        Self { entries, hess, jac }
+    }
+}
+
 /// Pairs constraint rows with variables for `2 x 2` pivots
 /// ([`crate::linsolve::Multifrontal::new_paired`]), from the Jacobian
 /// values `jac0` at the starting point: equality rows first, then the
@@ -334,27 +377,11 @@ impl Kkt {
         let n = setup.free.len();
         let m = setup.m;
         let dim = n + m;
-        let mut entries = Vec::with_capacity(dim + setup.hess_rows.len() + setup.jac_rows.len());
-        for i in 0..dim {
-            entries.push((i, i));
-        }
-        // (k, row, col, position in `entries`)
-        let mut hess_e = Vec::with_capacity(setup.hess_rows.len());
-        for (k, (&r, &c)) in setup.hess_rows.iter().zip(&setup.hess_cols).enumerate() {
-            let (fr, fc) = (setup.free_of[r], setup.free_of[c]);
-            if fr != NONE && fc != NONE {
-                hess_e.push((k, fr, fc, entries.len()));
-                entries.push((fr.min(fc), fr.max(fc)));
-            }
-        }
-        let mut jac_e = Vec::with_capacity(setup.jac_rows.len());
-        for (k, (&i, &j)) in setup.jac_rows.iter().zip(&setup.jac_cols).enumerate() {
-            let fj = setup.free_of[j];
-            if fj != NONE && setup.row_kind[i] != RowKind::Free {
-                jac_e.push((k, i, fj, entries.len()));
-                entries.push((fj, n + i));
-            }
-        }
+        let Pattern {
+            entries,
+            hess: hess_e,
+            jac: jac_e,
+        } = Pattern::of(setup);
         let t = Instant::now();
         let key = Key {
             dim,

@@ -28,6 +28,14 @@ pub struct NlpBounds {
     pub g_upper: Vec<f64>,
 }
 
+/// One bound of the NLP, scaled: `(variable, lower, upper)` or `(row,
+/// lower, upper)`.
+#[derive(Clone, Copy, Debug)]
+enum Bound {
+    Variable(usize, f64, f64),
+    Row(usize, f64, f64),
+}
+
 /// The NLP's data at one point with one model instance.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NlpData {
@@ -101,7 +109,6 @@ impl LapProblem {
     /// The bounds of this NLP with `model` in place of its own (this
     /// problem's scales; `model` must have the same variables).
     pub fn bounds_with(&self, model: &dyn VehicleModel) -> NlpBounds {
-        let d = self.d;
         let n = self.tables.n_vars;
         let mut b = NlpBounds {
             x_lower: vec![f64::NEG_INFINITY; n],
@@ -109,13 +116,66 @@ impl LapProblem {
             g_lower: Vec::with_capacity(self.rows.len()),
             g_upper: Vec::with_capacity(self.rows.len()),
         };
+        self.for_each_bound(model, |bound| match bound {
+            Bound::Variable(j, l, u) => {
+                b.x_lower[j] = l;
+                b.x_upper[j] = u;
+            }
+            Bound::Row(_, l, u) => {
+                b.g_lower.push(l);
+                b.g_upper.push(u);
+            }
+        });
+        b
+    }
+
+    /// `sum w b` over the finite bounds `b` of this NLP with `model`, for
+    /// each of the weights `w`: [`LapProblem::bounds_with`] and a dot
+    /// product with each, in one pass without the bounds' arrays (the sums
+    /// of the four kinds of bound are kept apart and added at the end, in
+    /// the dot product's order).
+    fn bound_sums_with<const K: usize>(
+        &self,
+        model: &dyn VehicleModel,
+        weights: [&NlpBounds; K],
+    ) -> [f64; K] {
+        let mut sums = [[0.0; 4]; K];
+        // `w b` into the sum of kind `kind` for every weight of `w`
+        let mut add = |kind: usize, w: [f64; K], b: f64| {
+            if b.is_finite() {
+                for (s, w) in sums.iter_mut().zip(w) {
+                    if w != 0.0 {
+                        s[kind] += w * b;
+                    }
+                }
+            }
+        };
+        self.for_each_bound(model, |bound| match bound {
+            Bound::Variable(j, l, u) => {
+                add(0, weights.map(|w| w.x_lower[j]), l);
+                add(1, weights.map(|w| w.x_upper[j]), u);
+            }
+            Bound::Row(r, l, u) => {
+                add(2, weights.map(|w| w.g_lower[r]), l);
+                add(3, weights.map(|w| w.g_upper[r]), u);
+            }
+        });
+        sums.map(|[xl, xu, gl, gu]| xl + xu + gl + gu)
+    }
+
+    /// Calls `f` with every bound of this NLP with `model` (scaled), the
+    /// variables block by block, then the rows in order.
+    fn for_each_bound(&self, model: &dyn VehicleModel, mut f: impl FnMut(Bound)) {
+        let d = self.d;
         let (mut lo, mut hi) = (vec![0.0; d.nx], vec![0.0; d.nx]);
         for bi in 0..self.tables.blocks.len() {
             let road = self.tables.blocks[bi].road;
-            self.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut b);
+            self.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut |j, l, u| {
+                f(Bound::Variable(j, l, u));
+            });
         }
         let paths = model.path_constraints();
-        for row in &self.rows {
+        for (r, row) in self.rows.iter().enumerate() {
             let (l, u) = match *row {
                 RowKind::Defect { .. } | RowKind::Periodic { .. } => (0.0, 0.0),
                 RowKind::Path { index, .. } => (
@@ -123,13 +183,12 @@ impl LapProblem {
                     paths[index].upper / self.path_scale[index],
                 ),
             };
-            b.g_lower.push(l);
-            b.g_upper.push(u);
+            f(Bound::Row(r, l, u));
         }
-        b
     }
 
-    /// Writes the bounds of block `bi` with track data `road` into `out`.
+    /// Calls `f(j, lower, upper)` with the bounds of the variables of
+    /// block `bi` with track data `road`.
     fn block_bounds(
         &self,
         model: &dyn VehicleModel,
@@ -137,7 +196,7 @@ impl LapProblem {
         road: &RoadPoint,
         lo: &mut [f64],
         hi: &mut [f64],
-        out: &mut NlpBounds,
+        f: &mut impl FnMut(usize, f64, f64),
     ) {
         let d = self.d;
         let block = &self.tables.blocks[bi];
@@ -162,15 +221,13 @@ impl LapProblem {
                 }
                 for vi in 0..d.nxv() {
                     let (si, j) = (d.slot_state(vi), block.offset + vi);
-                    out.x_lower[j] = lo[si] / self.var_scale[j];
-                    out.x_upper[j] = hi[si] / self.var_scale[j];
+                    f(j, lo[si] / self.var_scale[j], hi[si] / self.var_scale[j]);
                 }
             }
             BlockKind::NodeControls | BlockKind::MidControls => {
                 for (ui, v) in model.controls().iter().enumerate() {
                     let j = block.offset + ui;
-                    out.x_lower[j] = v.lower / self.var_scale[j];
-                    out.x_upper[j] = v.upper / self.var_scale[j];
+                    f(j, v.lower / self.var_scale[j], v.upper / self.var_scale[j]);
                 }
             }
         }
@@ -397,60 +454,76 @@ impl LapProblem {
     }
 }
 
-/// `sum w b` over the finite bounds.
-fn bound_sum(w: &NlpBounds, b: &NlpBounds) -> f64 {
-    let dot = |w: &[f64], b: &[f64]| -> f64 {
-        w.iter()
-            .zip(b)
-            .filter(|(w, b)| **w != 0.0 && b.is_finite())
-            .map(|(w, b)| w * b)
-            .sum()
-    };
-    dot(&w.x_lower, &b.x_lower)
-        + dot(&w.x_upper, &b.x_upper)
-        + dot(&w.g_lower, &b.g_lower)
-        + dot(&w.g_upper, &b.g_upper)
-}
-
 impl Probe<'_> {
     /// Both functionals with `model` (one derivative pass over the points).
     pub fn evaluate(&self, model: &dyn VehicleModel) -> Result<ProbeValue, EvalError> {
+        self.evaluate_all(&[model])
+            .pop()
+            .expect("one model, one value")
+    }
+
+    /// Both functionals with each of `models`, in one pass over the points
+    /// (each point's `z` and weights read once for all the models, one
+    /// parallel pass instead of one per model); the same values as
+    /// [`Probe::evaluate`] of each.
+    pub fn evaluate_all(&self, models: &[&dyn VehicleModel]) -> Vec<Result<ProbeValue, EvalError>> {
         let pr = self.problem;
         let d = pr.d;
         let jac_map = &pr.jac_dense;
         let pattern = &pr.pattern.jacobian;
-        let per_point: Vec<Option<[f64; 3]>> = (0..pr.n_points())
-            .into_par_iter()
-            .map(|p| {
-                with_scratch(d.nz + d.ny + d.ny * d.nz, |buf| {
-                    let (z, rest) = buf.split_at_mut(d.nz);
-                    let (y, dense) = rest.split_at_mut(d.ny);
-                    pr.point_z(&self.x, p, z);
-                    model.eval_jacobian(z, &pr.tables.points[p].road, y, dense);
-                    let wl = &self.w_lagrangian[p * d.ny..(p + 1) * d.ny];
-                    let wa = &self.w_adjoint[p * d.ny..(p + 1) * d.ny];
-                    let dz = &self.dz[p * d.nz..(p + 1) * d.nz];
-                    let lagrangian: f64 = wl.iter().zip(y.iter()).map(|(w, v)| w * v).sum();
-                    let adjoint: f64 = wa.iter().zip(y.iter()).map(|(w, v)| w * v).sum();
-                    let directional: f64 = pattern
-                        .iter()
-                        .zip(jac_map)
-                        .map(|(&(r, c), &e)| wl[r] * dense[e] * dz[c])
-                        .sum();
-                    let v = [lagrangian, adjoint, directional];
-                    v.iter().all(|v| v.is_finite()).then_some(v)
-                })
-            })
-            .collect();
-        let mut sums = [0.0; 3];
-        for (p, v) in per_point.iter().enumerate() {
-            let v = v.ok_or_else(|| pr.not_finite(p, "outputs or derivatives"))?;
-            for (s, v) in sums.iter_mut().zip(v) {
-                *s += v;
-            }
+        let k = models.len();
+        // per point and model: (lagrangian, adjoint, directional), `None`
+        // where not finite
+        let mut per_point: Vec<Option<[f64; 3]>> = vec![None; pr.n_points() * k];
+        if k > 0 {
+            per_point
+                .par_chunks_mut(k)
+                .enumerate()
+                .for_each(|(p, out)| {
+                    with_scratch(d.nz + d.ny + d.ny * d.nz, |buf| {
+                        let (z, rest) = buf.split_at_mut(d.nz);
+                        let (y, dense) = rest.split_at_mut(d.ny);
+                        pr.point_z(&self.x, p, z);
+                        let road = &pr.tables.points[p].road;
+                        let wl = &self.w_lagrangian[p * d.ny..(p + 1) * d.ny];
+                        let wa = &self.w_adjoint[p * d.ny..(p + 1) * d.ny];
+                        let dz = &self.dz[p * d.nz..(p + 1) * d.nz];
+                        for (model, out) in models.iter().zip(out) {
+                            model.eval_jacobian(z, road, y, dense);
+                            let lagrangian: f64 = wl.iter().zip(y.iter()).map(|(w, v)| w * v).sum();
+                            let adjoint: f64 = wa.iter().zip(y.iter()).map(|(w, v)| w * v).sum();
+                            let directional: f64 = pattern
+                                .iter()
+                                .zip(jac_map)
+                                .map(|(&(r, c), &e)| wl[r] * dense[e] * dz[c])
+                                .sum();
+                            let v = [lagrangian, adjoint, directional];
+                            *out = v.iter().all(|v| v.is_finite()).then_some(v);
+                        }
+                    })
+                });
         }
-        // The penalty's share: its value in L, its slope along -a_x in the
-        // adjoint's directional term.
+        models
+            .par_iter()
+            .enumerate()
+            .map(|(i, &model)| {
+                let mut sums = [0.0; 3];
+                for (p, v) in per_point.iter().skip(i).step_by(k).enumerate() {
+                    let v = v.ok_or_else(|| pr.not_finite(p, "outputs or derivatives"))?;
+                    for (s, v) in sums.iter_mut().zip(v) {
+                        *s += v;
+                    }
+                }
+                Ok(self.finish(model, sums))
+            })
+            .collect()
+    }
+
+    /// The functionals from the sums over the points: the penalty's share
+    /// (its value in `L`, its slope along `-a_x` in the adjoint's
+    /// directional term) and the bounds' added.
+    fn finish(&self, model: &dyn VehicleModel, sums: [f64; 3]) -> ProbeValue {
+        let pr = self.problem;
         let ks = pr.penalty_k_with(model);
         let (mut penalty, mut penalty_dir) = (0.0, 0.0);
         for (term, &k) in pr.penalty.iter().zip(&ks) {
@@ -458,11 +531,12 @@ impl Probe<'_> {
             penalty += term.w * (k * dep).powi(2);
             penalty_dir += 2.0 * term.w * k * k * dep * term.departure(&self.a_x);
         }
-        let bounds = pr.bounds_with(model);
-        Ok(ProbeValue {
-            lagrangian: sums[0] + penalty + bound_sum(&self.lagrangian_bounds, &bounds),
-            adjoint: sums[1] + sums[2] + penalty_dir + bound_sum(&self.adjoint_bounds, &bounds),
-        })
+        let [bound_l, bound_a] =
+            pr.bound_sums_with(model, [&self.lagrangian_bounds, &self.adjoint_bounds]);
+        ProbeValue {
+            lagrangian: sums[0] + penalty + bound_l,
+            adjoint: sums[1] + sums[2] + penalty_dir + bound_a,
+        }
     }
 
     /// Per state block, the derivatives `(dJ/dw, dT/dw)` of the optimum in
@@ -473,14 +547,7 @@ impl Probe<'_> {
         let pr = self.problem;
         let model = pr.model.as_ref();
         let d = pr.d;
-        let n = pr.tables.n_vars;
         let h = 1e-3;
-        let mut scratch = NlpBounds {
-            x_lower: vec![0.0; n],
-            x_upper: vec![0.0; n],
-            g_lower: Vec::new(),
-            g_upper: Vec::new(),
-        };
         let (mut lo, mut hi) = (vec![0.0; d.nx], vec![0.0; d.nx]);
         let mut out = Vec::new();
         for (bi, block) in pr.tables.blocks.iter().enumerate() {
@@ -500,13 +567,11 @@ impl Probe<'_> {
                     } else {
                         road.w_right += delta;
                     }
-                    pr.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut scratch);
-                    (0..d.nxv())
-                        .map(|vi| {
-                            let j = block.offset + vi;
-                            (scratch.x_lower[j], scratch.x_upper[j])
-                        })
-                        .collect()
+                    let mut bounds = Vec::with_capacity(d.nxv());
+                    pr.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut |_, l, u| {
+                        bounds.push((l, u));
+                    });
+                    bounds
                 };
                 let (plus, minus) = (bounds_at(h), bounds_at(-h));
                 let (mut dj, mut dt) = (0.0, 0.0);
