@@ -103,7 +103,7 @@ impl AnalysisCache {
         if kept.key.dim != dim || kept.key.entries != entries || kept.ldl.is_paired() {
             return None;
         }
-        Some((kept.ldl.try_clone()?, &kept.slot))
+        Some((kept.ldl.try_analysis_copy()?, &kept.slot))
     }
 
     pub(crate) fn keep(&mut self, kept: Kept) {

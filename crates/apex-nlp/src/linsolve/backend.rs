@@ -80,6 +80,15 @@ impl Backend {
         }
     }
 
+    /// A copy of the analysis with fresh buffers and no factorisation
+    /// (`None` for faer's backend, as [`Backend::try_clone`]).
+    pub fn try_analysis_copy(&self) -> Option<Self> {
+        match self {
+            Self::Faer(_) => None,
+            Self::Multifrontal(s) => Some(Self::Multifrontal(s.analysis_copy())),
+        }
+    }
+
     /// Whether the factorisation uses `2 x 2` pivot pairs (only the
     /// multifrontal backend takes them).
     pub fn is_paired(&self) -> bool {

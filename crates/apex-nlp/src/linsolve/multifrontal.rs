@@ -369,6 +369,34 @@ impl Multifrontal {
         (me, slot)
     }
 
+    /// The same analysis with buffers of its own, zeroed (no factorisation):
+    /// what a clone is without copying the factor.
+    pub fn analysis_copy(&self) -> Self {
+        let zeros = |v: &Vec<f64>| vec![0.0; v.len()];
+        Self {
+            sym: self.sym.clone(),
+            values: zeros(&self.values),
+            l: zeros(&self.l),
+            d: zeros(&self.d),
+            d_off: zeros(&self.d_off),
+            stack: zeros(&self.stack),
+            front: zeros(&self.front),
+            x: zeros(&self.x),
+            tmp: zeros(&self.tmp),
+            split: self.split,
+            second: Workspace {
+                stack: zeros(&self.second.stack),
+                front: zeros(&self.second.front),
+                tmp: zeros(&self.second.tmp),
+                acc: zeros(&self.second.acc),
+            },
+            acc_first: zeros(&self.acc_first),
+            factored: false,
+            dump: self.dump.clone(),
+            dump_pairs: self.dump_pairs.clone(),
+        }
+    }
+
     /// Fill and flop counts of the symbolic factorisation.
     pub fn stats(&self) -> FactorStats {
         self.sym.stats
@@ -1294,6 +1322,53 @@ mod tests {
                 assert_eq!(perm.len(), m.dim);
                 check_split(&m, perm, variant == 0);
             }
+        }
+    }
+
+    /// A copy of the analysis factorises and solves bit for bit as the
+    /// original (split and sequential), whatever the original held.
+    #[test]
+    fn analysis_copy_factorises_as_the_original() {
+        let m = RingKkt {
+            nodes: 300,
+            periodic: true,
+            shift: 4.0,
+            ..Default::default()
+        }
+        .build();
+        for parallel in [false, true] {
+            let (mut original, slot) = Multifrontal::new_with(
+                m.dim,
+                &m.entries,
+                OrderingKind::Cheapest,
+                Relaxation::default(),
+                parallel,
+            )
+            .unwrap();
+            load(&mut original, &slot, &m.values);
+            original.factor().unwrap();
+            let mut copy = original.analysis_copy();
+            // the original factorised once more with other values
+            let other: Vec<f64> = m.values.iter().map(|v| 2.0 * v).collect();
+            load(&mut original, &slot, &other);
+            original.factor().unwrap();
+            load(&mut copy, &slot, &m.values);
+            let (mut fresh, fresh_slot) = Multifrontal::new_with(
+                m.dim,
+                &m.entries,
+                OrderingKind::Cheapest,
+                Relaxation::default(),
+                parallel,
+            )
+            .unwrap();
+            assert_eq!(fresh_slot, slot);
+            load(&mut fresh, &slot, &m.values);
+            assert_eq!(copy.factor().unwrap(), fresh.factor().unwrap());
+            let b: Vec<f64> = (0..m.dim).map(|i| 1.0 + (i % 7) as f64).collect();
+            let (mut x, mut y) = (b.clone(), b.clone());
+            copy.solve_in_place(&mut x);
+            fresh.solve_in_place(&mut y);
+            assert!(x.iter().zip(&y).all(|(a, b)| a.to_bits() == b.to_bits()));
         }
     }
 

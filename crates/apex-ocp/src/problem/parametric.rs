@@ -28,12 +28,17 @@ pub struct NlpBounds {
     pub g_upper: Vec<f64>,
 }
 
-/// One bound of the NLP, scaled: `(variable, lower, upper)` or `(row,
-/// lower, upper)`.
-#[derive(Clone, Copy, Debug)]
-enum Bound {
-    Variable(usize, f64, f64),
-    Row(usize, f64, f64),
+/// `w b` into the sums of bound kind `kind`, for each weight `w` (finite
+/// bounds, nonzero weights only).
+#[inline(always)]
+fn add_bound(sums: &mut [[f64; 4]; 2], kind: usize, w: [f64; 2], b: f64) {
+    if b.is_finite() {
+        for (s, w) in sums.iter_mut().zip(w) {
+            if w != 0.0 {
+                s[kind] += w * b;
+            }
+        }
+    }
 }
 
 /// The NLP's data at one point with one model instance.
@@ -109,6 +114,7 @@ impl LapProblem {
     /// The bounds of this NLP with `model` in place of its own (this
     /// problem's scales; `model` must have the same variables).
     pub fn bounds_with(&self, model: &dyn VehicleModel) -> NlpBounds {
+        let d = self.d;
         let n = self.tables.n_vars;
         let mut b = NlpBounds {
             x_lower: vec![f64::NEG_INFINITY; n],
@@ -116,66 +122,16 @@ impl LapProblem {
             g_lower: Vec::with_capacity(self.rows.len()),
             g_upper: Vec::with_capacity(self.rows.len()),
         };
-        self.for_each_bound(model, |bound| match bound {
-            Bound::Variable(j, l, u) => {
-                b.x_lower[j] = l;
-                b.x_upper[j] = u;
-            }
-            Bound::Row(_, l, u) => {
-                b.g_lower.push(l);
-                b.g_upper.push(u);
-            }
-        });
-        b
-    }
-
-    /// `sum w b` over the finite bounds `b` of this NLP with `model`, for
-    /// each of the weights `w`: [`LapProblem::bounds_with`] and a dot
-    /// product with each, in one pass without the bounds' arrays (the sums
-    /// of the four kinds of bound are kept apart and added at the end, in
-    /// the dot product's order).
-    fn bound_sums_with<const K: usize>(
-        &self,
-        model: &dyn VehicleModel,
-        weights: [&NlpBounds; K],
-    ) -> [f64; K] {
-        let mut sums = [[0.0; 4]; K];
-        // `w b` into the sum of kind `kind` for every weight of `w`
-        let mut add = |kind: usize, w: [f64; K], b: f64| {
-            if b.is_finite() {
-                for (s, w) in sums.iter_mut().zip(w) {
-                    if w != 0.0 {
-                        s[kind] += w * b;
-                    }
-                }
-            }
-        };
-        self.for_each_bound(model, |bound| match bound {
-            Bound::Variable(j, l, u) => {
-                add(0, weights.map(|w| w.x_lower[j]), l);
-                add(1, weights.map(|w| w.x_upper[j]), u);
-            }
-            Bound::Row(r, l, u) => {
-                add(2, weights.map(|w| w.g_lower[r]), l);
-                add(3, weights.map(|w| w.g_upper[r]), u);
-            }
-        });
-        sums.map(|[xl, xu, gl, gu]| xl + xu + gl + gu)
-    }
-
-    /// Calls `f` with every bound of this NLP with `model` (scaled), the
-    /// variables block by block, then the rows in order.
-    fn for_each_bound(&self, model: &dyn VehicleModel, mut f: impl FnMut(Bound)) {
-        let d = self.d;
         let (mut lo, mut hi) = (vec![0.0; d.nx], vec![0.0; d.nx]);
         for bi in 0..self.tables.blocks.len() {
             let road = self.tables.blocks[bi].road;
             self.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut |j, l, u| {
-                f(Bound::Variable(j, l, u));
+                b.x_lower[j] = l;
+                b.x_upper[j] = u;
             });
         }
         let paths = model.path_constraints();
-        for (r, row) in self.rows.iter().enumerate() {
+        for row in &self.rows {
             let (l, u) = match *row {
                 RowKind::Defect { .. } | RowKind::Periodic { .. } => (0.0, 0.0),
                 RowKind::Path { index, .. } => (
@@ -183,8 +139,41 @@ impl LapProblem {
                     paths[index].upper / self.path_scale[index],
                 ),
             };
-            f(Bound::Row(r, l, u));
+            b.g_lower.push(l);
+            b.g_upper.push(u);
         }
+        b
+    }
+
+    /// `sum w b` over the finite bounds `b` of this NLP with `model`, for
+    /// each of the two weights `w`: [`LapProblem::bounds_with`] and a dot
+    /// product with each, in one pass without the bounds' arrays. The sums
+    /// of the four kinds of bound are kept apart and added at the end, in
+    /// the dot product's order; the defect and periodicity rows (bounds
+    /// zero whatever the model) add nothing.
+    fn bound_sums_with(&self, model: &dyn VehicleModel, weights: [&NlpBounds; 2]) -> [f64; 2] {
+        let mut sums = [[0.0; 4]; 2];
+        let d = self.d;
+        let (mut lo, mut hi) = (vec![0.0; d.nx], vec![0.0; d.nx]);
+        for bi in 0..self.tables.blocks.len() {
+            let road = self.tables.blocks[bi].road;
+            self.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut |j, l, u| {
+                let [a, b] = weights;
+                add_bound(&mut sums, 0, [a.x_lower[j], b.x_lower[j]], l);
+                add_bound(&mut sums, 1, [a.x_upper[j], b.x_upper[j]], u);
+            });
+        }
+        let paths = model.path_constraints();
+        for (r, row) in self.rows.iter().enumerate() {
+            if let RowKind::Path { index, .. } = *row {
+                let scale = self.path_scale[index];
+                let [a, b] = weights;
+                let (l, u) = (paths[index].lower / scale, paths[index].upper / scale);
+                add_bound(&mut sums, 2, [a.g_lower[r], b.g_lower[r]], l);
+                add_bound(&mut sums, 3, [a.g_upper[r], b.g_upper[r]], u);
+            }
+        }
+        sums.map(|[xl, xu, gl, gu]| xl + xu + gl + gu)
     }
 
     /// Calls `f(j, lower, upper)` with the bounds of the variables of
