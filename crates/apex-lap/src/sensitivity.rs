@@ -6,11 +6,14 @@
 //! are differenced at the fixed point ([`apex_ocp::Probe`]): the
 //! Lagrangian's partial derivative is `dJ*/dp` (envelope theorem), and the
 //! adjoint of the lap time, one solve with the KKT matrix at the solution
-//! ([`apex_nlp::KktSensitivity`]), gives `dT*/dp` for every parameter at
-//! once. The differences are central, `h = 1e-4 |p|` (one-sided of second
-//! order where `p + h` or `p - h` is not a valid car); their error is
-//! checked against Richardson extrapolation in the tests. The price of
-//! track width comes from the bound multipliers of the lateral offset.
+//! ([`apex_nlp::KktSensitivity`], on the symbolic analysis the solve kept,
+//! [`LapRun::analysis`]), gives `dT*/dp` for every parameter at once. The
+//! models of all the differences are evaluated in one pass over the mesh
+//! points ([`Probe::evaluate_all`]). The differences are central,
+//! `h = 1e-4 |p|` (one-sided of second order where `p + h` or `p - h` is
+//! not a valid car); their error is checked against Richardson
+//! extrapolation in the tests. The price of track width comes from the
+//! bound multipliers of the lateral offset.
 
 use std::sync::Arc;
 use std::time::Instant;

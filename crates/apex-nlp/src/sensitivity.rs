@@ -25,8 +25,13 @@
 //! (`x_l == x_u`) move with their bound: `dx_j = dx_l/dp`.
 //!
 //! The matrix is the solver's `K` without its inertia-correcting shifts,
-//! factorised once here (one symbolic analysis and one factorisation);
-//! every solve is refined on the unregularised matrix.
+//! in the solver's own form (the free variables, then every row, the
+//! entries in [`crate::kkt`]'s order), factorised once here; every solve is
+//! refined on the unregularised matrix. Having the solver's pattern, it
+//! reuses the symbolic analysis a solve kept ([`AnalysisCache`],
+//! [`KktSensitivity::at_solution_with`]): no ordering is computed, only
+//! the factorisation (on Mugello the analysis was the largest part of the
+//! sensitivities, see docs/performance.md).
 
 use crate::kkt::Pattern;
 use crate::linsolve::{Backend, Inertia, LdlSolver, Multifrontal, OrderingKind, Relaxation};
@@ -647,7 +652,7 @@ mod tests {
             let d = derivative(in_p);
             assert!((a0.apply(&d) - a1.apply(&d)).abs() < 1e-12);
         }
-        // another problem's analysis is not taken
+        // an empty cache: an analysis of its own
         let other = AnalysisCache::new();
         assert!(
             !KktSensitivity::at_solution_with(&nlp, &s0, &other)
