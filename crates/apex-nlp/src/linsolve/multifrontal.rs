@@ -1337,14 +1337,11 @@ mod tests {
         }
         .build();
         for parallel in [false, true] {
-            let (mut original, slot) = Multifrontal::new_with(
-                m.dim,
-                &m.entries,
-                OrderingKind::Cheapest,
-                Relaxation::default(),
-                parallel,
-            )
-            .unwrap();
+            let analyse = || {
+                let (cheapest, relax) = (OrderingKind::Cheapest, Relaxation::default());
+                Multifrontal::new_with(m.dim, &m.entries, cheapest, relax, parallel).unwrap()
+            };
+            let (mut original, slot) = analyse();
             load(&mut original, &slot, &m.values);
             original.factor().unwrap();
             let mut copy = original.analysis_copy();
@@ -1353,14 +1350,7 @@ mod tests {
             load(&mut original, &slot, &other);
             original.factor().unwrap();
             load(&mut copy, &slot, &m.values);
-            let (mut fresh, fresh_slot) = Multifrontal::new_with(
-                m.dim,
-                &m.entries,
-                OrderingKind::Cheapest,
-                Relaxation::default(),
-                parallel,
-            )
-            .unwrap();
+            let (mut fresh, fresh_slot) = analyse();
             assert_eq!(fresh_slot, slot);
             load(&mut fresh, &slot, &m.values);
             assert_eq!(copy.factor().unwrap(), fresh.factor().unwrap());

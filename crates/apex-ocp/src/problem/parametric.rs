@@ -11,7 +11,7 @@
 
 use super::{LapProblem, RowKind, with_scratch};
 use crate::scheme::BlockKind;
-use apex_model::{RoadPoint, VehicleModel};
+use apex_model::{PathConstraint, RoadPoint, Variable, VehicleModel};
 use apex_nlp::{Adjoint, DataDerivative, EvalError, Solution};
 use rayon::prelude::*;
 
@@ -99,6 +99,9 @@ pub struct Probe<'a> {
     adjoint_bounds: NlpBounds,
     /// The adjoint's weight on the penalty's gradient (`-a_x`).
     a_x: Vec<f64>,
+    /// The bound sums with the problem's own model, for the models with
+    /// its bounds ([`LapProblem::same_bounds`]).
+    own_bound_sums: [f64; 2],
 }
 
 /// The values of the two functionals of a [`Probe`].
@@ -174,6 +177,68 @@ impl LapProblem {
             }
         }
         sums.map(|[xl, xu, gl, gu]| xl + xu + gl + gu)
+    }
+
+    /// Whether `model` gives this NLP the bounds `reference` gives it, bit
+    /// for bit: the same variable and constraint bounds, initial and
+    /// terminal conditions, and the same track-dependent state bounds at
+    /// every state block. Cheaper than the bounds themselves (no scaling,
+    /// no weights): most parameters leave the bounds alone.
+    fn same_bounds(&self, model: &dyn VehicleModel, reference: &dyn VehicleModel) -> bool {
+        let bits = |l: f64, u: f64| (l.to_bits(), u.to_bits());
+        let variables = |a: &[Variable], b: &[Variable]| {
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b)
+                    .all(|(a, b)| bits(a.lower, a.upper) == bits(b.lower, b.upper))
+        };
+        let paths = |a: &[PathConstraint], b: &[PathConstraint]| {
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b)
+                    .all(|(a, b)| bits(a.lower, a.upper) == bits(b.lower, b.upper))
+        };
+        let initial = |m: &dyn VehicleModel| -> Vec<(usize, u64)> {
+            m.initial_conditions()
+                .into_iter()
+                .map(|(i, v)| (i, v.to_bits()))
+                .collect()
+        };
+        let terminal = |m: &dyn VehicleModel| -> Vec<(usize, (u64, u64))> {
+            m.terminal_bounds()
+                .into_iter()
+                .map(|(i, l, u)| (i, bits(l, u)))
+                .collect()
+        };
+        if !(variables(model.states(), reference.states())
+            && variables(model.controls(), reference.controls())
+            && paths(model.path_constraints(), reference.path_constraints())
+            && initial(model) == initial(reference)
+            && terminal(model) == terminal(reference))
+        {
+            return false;
+        }
+        let nx = self.d.nx;
+        let mut b = vec![0.0; 4 * nx];
+        let (lo, rest) = b.split_at_mut(nx);
+        let (hi, rest) = rest.split_at_mut(nx);
+        let (lo_ref, hi_ref) = rest.split_at_mut(nx);
+        self.tables.blocks.iter().all(|block| {
+            if matches!(block.kind, BlockKind::NodeControls | BlockKind::MidControls) {
+                return true;
+            }
+            for (m, lo, hi) in [
+                (model, &mut *lo, &mut *hi),
+                (reference, &mut *lo_ref, &mut *hi_ref),
+            ] {
+                for (i, v) in m.states().iter().enumerate() {
+                    lo[i] = v.lower;
+                    hi[i] = v.upper;
+                }
+                m.state_bounds_at(&block.road, lo, hi);
+            }
+            (0..nx).all(|i| bits(lo[i], hi[i]) == bits(lo_ref[i], hi_ref[i]))
+        })
     }
 
     /// Calls `f(j, lower, upper)` with the bounds of the variables of
@@ -430,15 +495,19 @@ impl LapProblem {
             g_lower: finite_weights(&adjoint.g_lower, &own.bounds.g_lower),
             g_upper: finite_weights(&adjoint.g_upper, &own.bounds.g_upper),
         };
+        let lagrangian_bounds = self.lagrangian_bound_weights(solution, &own.grad_lagrangian);
+        let own_bound_sums =
+            self.bound_sums_with(self.model.as_ref(), [&lagrangian_bounds, &adjoint_bounds]);
         Ok(Probe {
             problem: self,
-            lagrangian_bounds: self.lagrangian_bound_weights(solution, &own.grad_lagrangian),
+            lagrangian_bounds,
             x,
             w_lagrangian,
             w_adjoint,
             dz,
             adjoint_bounds,
             a_x: adjoint.grad_lagrangian.clone(),
+            own_bound_sums,
         })
     }
 }
@@ -520,8 +589,11 @@ impl Probe<'_> {
             penalty += term.w * (k * dep).powi(2);
             penalty_dir += 2.0 * term.w * k * k * dep * term.departure(&self.a_x);
         }
-        let [bound_l, bound_a] =
-            pr.bound_sums_with(model, [&self.lagrangian_bounds, &self.adjoint_bounds]);
+        let [bound_l, bound_a] = if pr.same_bounds(model, pr.model.as_ref()) {
+            self.own_bound_sums
+        } else {
+            pr.bound_sums_with(model, [&self.lagrangian_bounds, &self.adjoint_bounds])
+        };
         ProbeValue {
             lagrangian: sums[0] + penalty + bound_l,
             adjoint: sums[1] + sums[2] + penalty_dir + bound_a,
