@@ -11,7 +11,7 @@
 
 use super::{LapProblem, RowKind, with_scratch};
 use crate::scheme::BlockKind;
-use apex_model::{RoadPoint, VehicleModel};
+use apex_model::{PathConstraint, RoadPoint, Variable, VehicleModel};
 use apex_nlp::{Adjoint, DataDerivative, EvalError, Solution};
 use rayon::prelude::*;
 
@@ -26,6 +26,19 @@ pub struct NlpBounds {
     pub g_lower: Vec<f64>,
     /// See `g_lower`.
     pub g_upper: Vec<f64>,
+}
+
+/// `w b` into the sums of bound kind `kind`, for each weight `w` (finite
+/// bounds, nonzero weights only).
+#[inline(always)]
+fn add_bound(sums: &mut [[f64; 4]; 2], kind: usize, w: [f64; 2], b: f64) {
+    if b.is_finite() {
+        for (s, w) in sums.iter_mut().zip(w) {
+            if w != 0.0 {
+                s[kind] += w * b;
+            }
+        }
+    }
 }
 
 /// The NLP's data at one point with one model instance.
@@ -86,6 +99,9 @@ pub struct Probe<'a> {
     adjoint_bounds: NlpBounds,
     /// The adjoint's weight on the penalty's gradient (`-a_x`).
     a_x: Vec<f64>,
+    /// The bound sums with the problem's own model, for the models with
+    /// its bounds ([`LapProblem::same_bounds`]).
+    own_bound_sums: [f64; 2],
 }
 
 /// The values of the two functionals of a [`Probe`].
@@ -112,7 +128,10 @@ impl LapProblem {
         let (mut lo, mut hi) = (vec![0.0; d.nx], vec![0.0; d.nx]);
         for bi in 0..self.tables.blocks.len() {
             let road = self.tables.blocks[bi].road;
-            self.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut b);
+            self.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut |j, l, u| {
+                b.x_lower[j] = l;
+                b.x_upper[j] = u;
+            });
         }
         let paths = model.path_constraints();
         for row in &self.rows {
@@ -129,7 +148,101 @@ impl LapProblem {
         b
     }
 
-    /// Writes the bounds of block `bi` with track data `road` into `out`.
+    /// `sum w b` over the finite bounds `b` of this NLP with `model`, for
+    /// each of the two weights `w`: [`LapProblem::bounds_with`] and a dot
+    /// product with each, in one pass without the bounds' arrays. The sums
+    /// of the four kinds of bound are kept apart and added at the end, in
+    /// the dot product's order; the defect and periodicity rows (bounds
+    /// zero whatever the model) add nothing.
+    fn bound_sums_with(&self, model: &dyn VehicleModel, weights: [&NlpBounds; 2]) -> [f64; 2] {
+        let mut sums = [[0.0; 4]; 2];
+        let d = self.d;
+        let (mut lo, mut hi) = (vec![0.0; d.nx], vec![0.0; d.nx]);
+        for bi in 0..self.tables.blocks.len() {
+            let road = self.tables.blocks[bi].road;
+            self.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut |j, l, u| {
+                let [a, b] = weights;
+                add_bound(&mut sums, 0, [a.x_lower[j], b.x_lower[j]], l);
+                add_bound(&mut sums, 1, [a.x_upper[j], b.x_upper[j]], u);
+            });
+        }
+        let paths = model.path_constraints();
+        for (r, row) in self.rows.iter().enumerate() {
+            if let RowKind::Path { index, .. } = *row {
+                let scale = self.path_scale[index];
+                let [a, b] = weights;
+                let (l, u) = (paths[index].lower / scale, paths[index].upper / scale);
+                add_bound(&mut sums, 2, [a.g_lower[r], b.g_lower[r]], l);
+                add_bound(&mut sums, 3, [a.g_upper[r], b.g_upper[r]], u);
+            }
+        }
+        sums.map(|[xl, xu, gl, gu]| xl + xu + gl + gu)
+    }
+
+    /// Whether `model` gives this NLP the bounds `reference` gives it, bit
+    /// for bit: the same variable and constraint bounds, initial and
+    /// terminal conditions, and the same track-dependent state bounds at
+    /// every state block. Cheaper than the bounds themselves (no scaling,
+    /// no weights): most parameters leave the bounds alone.
+    fn same_bounds(&self, model: &dyn VehicleModel, reference: &dyn VehicleModel) -> bool {
+        let bits = |l: f64, u: f64| (l.to_bits(), u.to_bits());
+        let variables = |a: &[Variable], b: &[Variable]| {
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b)
+                    .all(|(a, b)| bits(a.lower, a.upper) == bits(b.lower, b.upper))
+        };
+        let paths = |a: &[PathConstraint], b: &[PathConstraint]| {
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b)
+                    .all(|(a, b)| bits(a.lower, a.upper) == bits(b.lower, b.upper))
+        };
+        let initial = |m: &dyn VehicleModel| -> Vec<(usize, u64)> {
+            m.initial_conditions()
+                .into_iter()
+                .map(|(i, v)| (i, v.to_bits()))
+                .collect()
+        };
+        let terminal = |m: &dyn VehicleModel| -> Vec<(usize, (u64, u64))> {
+            m.terminal_bounds()
+                .into_iter()
+                .map(|(i, l, u)| (i, bits(l, u)))
+                .collect()
+        };
+        if !(variables(model.states(), reference.states())
+            && variables(model.controls(), reference.controls())
+            && paths(model.path_constraints(), reference.path_constraints())
+            && initial(model) == initial(reference)
+            && terminal(model) == terminal(reference))
+        {
+            return false;
+        }
+        let nx = self.d.nx;
+        let mut b = vec![0.0; 4 * nx];
+        let (lo, rest) = b.split_at_mut(nx);
+        let (hi, rest) = rest.split_at_mut(nx);
+        let (lo_ref, hi_ref) = rest.split_at_mut(nx);
+        self.tables.blocks.iter().all(|block| {
+            if matches!(block.kind, BlockKind::NodeControls | BlockKind::MidControls) {
+                return true;
+            }
+            for (m, lo, hi) in [
+                (model, &mut *lo, &mut *hi),
+                (reference, &mut *lo_ref, &mut *hi_ref),
+            ] {
+                for (i, v) in m.states().iter().enumerate() {
+                    lo[i] = v.lower;
+                    hi[i] = v.upper;
+                }
+                m.state_bounds_at(&block.road, lo, hi);
+            }
+            (0..nx).all(|i| bits(lo[i], hi[i]) == bits(lo_ref[i], hi_ref[i]))
+        })
+    }
+
+    /// Calls `f(j, lower, upper)` with the bounds of the variables of
+    /// block `bi` with track data `road`.
     fn block_bounds(
         &self,
         model: &dyn VehicleModel,
@@ -137,7 +250,7 @@ impl LapProblem {
         road: &RoadPoint,
         lo: &mut [f64],
         hi: &mut [f64],
-        out: &mut NlpBounds,
+        f: &mut impl FnMut(usize, f64, f64),
     ) {
         let d = self.d;
         let block = &self.tables.blocks[bi];
@@ -162,15 +275,13 @@ impl LapProblem {
                 }
                 for vi in 0..d.nxv() {
                     let (si, j) = (d.slot_state(vi), block.offset + vi);
-                    out.x_lower[j] = lo[si] / self.var_scale[j];
-                    out.x_upper[j] = hi[si] / self.var_scale[j];
+                    f(j, lo[si] / self.var_scale[j], hi[si] / self.var_scale[j]);
                 }
             }
             BlockKind::NodeControls | BlockKind::MidControls => {
                 for (ui, v) in model.controls().iter().enumerate() {
                     let j = block.offset + ui;
-                    out.x_lower[j] = v.lower / self.var_scale[j];
-                    out.x_upper[j] = v.upper / self.var_scale[j];
+                    f(j, v.lower / self.var_scale[j], v.upper / self.var_scale[j]);
                 }
             }
         }
@@ -384,73 +495,93 @@ impl LapProblem {
             g_lower: finite_weights(&adjoint.g_lower, &own.bounds.g_lower),
             g_upper: finite_weights(&adjoint.g_upper, &own.bounds.g_upper),
         };
+        let lagrangian_bounds = self.lagrangian_bound_weights(solution, &own.grad_lagrangian);
+        let own_bound_sums =
+            self.bound_sums_with(self.model.as_ref(), [&lagrangian_bounds, &adjoint_bounds]);
         Ok(Probe {
             problem: self,
-            lagrangian_bounds: self.lagrangian_bound_weights(solution, &own.grad_lagrangian),
+            lagrangian_bounds,
             x,
             w_lagrangian,
             w_adjoint,
             dz,
             adjoint_bounds,
             a_x: adjoint.grad_lagrangian.clone(),
+            own_bound_sums,
         })
     }
-}
-
-/// `sum w b` over the finite bounds.
-fn bound_sum(w: &NlpBounds, b: &NlpBounds) -> f64 {
-    let dot = |w: &[f64], b: &[f64]| -> f64 {
-        w.iter()
-            .zip(b)
-            .filter(|(w, b)| **w != 0.0 && b.is_finite())
-            .map(|(w, b)| w * b)
-            .sum()
-    };
-    dot(&w.x_lower, &b.x_lower)
-        + dot(&w.x_upper, &b.x_upper)
-        + dot(&w.g_lower, &b.g_lower)
-        + dot(&w.g_upper, &b.g_upper)
 }
 
 impl Probe<'_> {
     /// Both functionals with `model` (one derivative pass over the points).
     pub fn evaluate(&self, model: &dyn VehicleModel) -> Result<ProbeValue, EvalError> {
+        self.evaluate_all(&[model])
+            .pop()
+            .expect("one model, one value")
+    }
+
+    /// Both functionals with each of `models`, in one pass over the points
+    /// (each point's `z` and weights read once for all the models, one
+    /// parallel pass instead of one per model); the same values as
+    /// [`Probe::evaluate`] of each.
+    pub fn evaluate_all(&self, models: &[&dyn VehicleModel]) -> Vec<Result<ProbeValue, EvalError>> {
         let pr = self.problem;
         let d = pr.d;
         let jac_map = &pr.jac_dense;
         let pattern = &pr.pattern.jacobian;
-        let per_point: Vec<Option<[f64; 3]>> = (0..pr.n_points())
-            .into_par_iter()
-            .map(|p| {
-                with_scratch(d.nz + d.ny + d.ny * d.nz, |buf| {
-                    let (z, rest) = buf.split_at_mut(d.nz);
-                    let (y, dense) = rest.split_at_mut(d.ny);
-                    pr.point_z(&self.x, p, z);
-                    model.eval_jacobian(z, &pr.tables.points[p].road, y, dense);
-                    let wl = &self.w_lagrangian[p * d.ny..(p + 1) * d.ny];
-                    let wa = &self.w_adjoint[p * d.ny..(p + 1) * d.ny];
-                    let dz = &self.dz[p * d.nz..(p + 1) * d.nz];
-                    let lagrangian: f64 = wl.iter().zip(y.iter()).map(|(w, v)| w * v).sum();
-                    let adjoint: f64 = wa.iter().zip(y.iter()).map(|(w, v)| w * v).sum();
-                    let directional: f64 = pattern
-                        .iter()
-                        .zip(jac_map)
-                        .map(|(&(r, c), &e)| wl[r] * dense[e] * dz[c])
-                        .sum();
-                    let v = [lagrangian, adjoint, directional];
-                    v.iter().all(|v| v.is_finite()).then_some(v)
-                })
-            })
-            .collect();
-        let mut sums = [0.0; 3];
-        for (p, v) in per_point.iter().enumerate() {
-            let v = v.ok_or_else(|| pr.not_finite(p, "outputs or derivatives"))?;
-            for (s, v) in sums.iter_mut().zip(v) {
-                *s += v;
-            }
+        let k = models.len();
+        // per point and model: (lagrangian, adjoint, directional), `None`
+        // where not finite
+        let mut per_point: Vec<Option<[f64; 3]>> = vec![None; pr.n_points() * k];
+        if k > 0 {
+            per_point
+                .par_chunks_mut(k)
+                .enumerate()
+                .for_each(|(p, out)| {
+                    with_scratch(d.nz + d.ny + d.ny * d.nz, |buf| {
+                        let (z, rest) = buf.split_at_mut(d.nz);
+                        let (y, dense) = rest.split_at_mut(d.ny);
+                        pr.point_z(&self.x, p, z);
+                        let road = &pr.tables.points[p].road;
+                        let wl = &self.w_lagrangian[p * d.ny..(p + 1) * d.ny];
+                        let wa = &self.w_adjoint[p * d.ny..(p + 1) * d.ny];
+                        let dz = &self.dz[p * d.nz..(p + 1) * d.nz];
+                        for (model, out) in models.iter().zip(out) {
+                            model.eval_jacobian(z, road, y, dense);
+                            let lagrangian: f64 = wl.iter().zip(y.iter()).map(|(w, v)| w * v).sum();
+                            let adjoint: f64 = wa.iter().zip(y.iter()).map(|(w, v)| w * v).sum();
+                            let directional: f64 = pattern
+                                .iter()
+                                .zip(jac_map)
+                                .map(|(&(r, c), &e)| wl[r] * dense[e] * dz[c])
+                                .sum();
+                            let v = [lagrangian, adjoint, directional];
+                            *out = v.iter().all(|v| v.is_finite()).then_some(v);
+                        }
+                    })
+                });
         }
-        // The penalty's share: its value in L, its slope along -a_x in the
-        // adjoint's directional term.
+        models
+            .par_iter()
+            .enumerate()
+            .map(|(i, &model)| {
+                let mut sums = [0.0; 3];
+                for (p, v) in per_point.iter().skip(i).step_by(k).enumerate() {
+                    let v = v.ok_or_else(|| pr.not_finite(p, "outputs or derivatives"))?;
+                    for (s, v) in sums.iter_mut().zip(v) {
+                        *s += v;
+                    }
+                }
+                Ok(self.finish(model, sums))
+            })
+            .collect()
+    }
+
+    /// The functionals from the sums over the points: the penalty's share
+    /// (its value in `L`, its slope along `-a_x` in the adjoint's
+    /// directional term) and the bounds' added.
+    fn finish(&self, model: &dyn VehicleModel, sums: [f64; 3]) -> ProbeValue {
+        let pr = self.problem;
         let ks = pr.penalty_k_with(model);
         let (mut penalty, mut penalty_dir) = (0.0, 0.0);
         for (term, &k) in pr.penalty.iter().zip(&ks) {
@@ -458,11 +589,15 @@ impl Probe<'_> {
             penalty += term.w * (k * dep).powi(2);
             penalty_dir += 2.0 * term.w * k * k * dep * term.departure(&self.a_x);
         }
-        let bounds = pr.bounds_with(model);
-        Ok(ProbeValue {
-            lagrangian: sums[0] + penalty + bound_sum(&self.lagrangian_bounds, &bounds),
-            adjoint: sums[1] + sums[2] + penalty_dir + bound_sum(&self.adjoint_bounds, &bounds),
-        })
+        let [bound_l, bound_a] = if pr.same_bounds(model, pr.model.as_ref()) {
+            self.own_bound_sums
+        } else {
+            pr.bound_sums_with(model, [&self.lagrangian_bounds, &self.adjoint_bounds])
+        };
+        ProbeValue {
+            lagrangian: sums[0] + penalty + bound_l,
+            adjoint: sums[1] + sums[2] + penalty_dir + bound_a,
+        }
     }
 
     /// Per state block, the derivatives `(dJ/dw, dT/dw)` of the optimum in
@@ -473,14 +608,7 @@ impl Probe<'_> {
         let pr = self.problem;
         let model = pr.model.as_ref();
         let d = pr.d;
-        let n = pr.tables.n_vars;
         let h = 1e-3;
-        let mut scratch = NlpBounds {
-            x_lower: vec![0.0; n],
-            x_upper: vec![0.0; n],
-            g_lower: Vec::new(),
-            g_upper: Vec::new(),
-        };
         let (mut lo, mut hi) = (vec![0.0; d.nx], vec![0.0; d.nx]);
         let mut out = Vec::new();
         for (bi, block) in pr.tables.blocks.iter().enumerate() {
@@ -500,13 +628,11 @@ impl Probe<'_> {
                     } else {
                         road.w_right += delta;
                     }
-                    pr.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut scratch);
-                    (0..d.nxv())
-                        .map(|vi| {
-                            let j = block.offset + vi;
-                            (scratch.x_lower[j], scratch.x_upper[j])
-                        })
-                        .collect()
+                    let mut bounds = Vec::with_capacity(d.nxv());
+                    pr.block_bounds(model, bi, &road, &mut lo, &mut hi, &mut |_, l, u| {
+                        bounds.push((l, u));
+                    });
+                    bounds
                 };
                 let (plus, minus) = (bounds_at(h), bounds_at(-h));
                 let (mut dj, mut dt) = (0.0, 0.0);
