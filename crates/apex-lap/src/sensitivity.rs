@@ -128,13 +128,15 @@ impl SpeedDerivative {
     }
 }
 
-/// Every numeric field of `car` with its dotted path, in the file's order.
+/// Every numeric field of `car` with its dotted path, in the file's order
+/// (finite ones: an infinite value, such as a bound switched off, has no
+/// derivative).
 pub fn car_parameters(car: &Car) -> Vec<(String, f64)> {
     let table = toml::Table::try_from(car).expect("a car serialises to TOML");
     crate::overrides::flatten(&table)
         .into_iter()
         .filter_map(|(path, v)| match v {
-            toml::Value::Float(x) => Some((path.join("."), x)),
+            toml::Value::Float(x) if x.is_finite() => Some((path.join("."), x)),
             _ => None,
         })
         .collect()
@@ -527,5 +529,21 @@ impl SensitivityReport {
             ));
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameters_are_the_finite_numeric_fields() {
+        let mut car = Car::default();
+        let all = car_parameters(&car);
+        assert!(all.iter().any(|(p, _)| p == "numerics.slip_limit_of_peak"));
+        car.numerics.slip_limit_of_peak = f64::INFINITY;
+        let finite = car_parameters(&car);
+        assert_eq!(finite.len() + 1, all.len());
+        assert!(finite.iter().all(|(_, v)| v.is_finite()));
     }
 }
