@@ -188,6 +188,7 @@ pub fn unit_of(path: &str) -> &'static str {
 
 /// The final stage's problem, its solution and what a parameter moves.
 pub struct SensitivityContext<'a> {
+    run: &'a LapRun,
     problem: &'a LapProblem,
     solution: &'a apex_nlp::Solution,
     /// The car serialised once, for its variants.
@@ -251,6 +252,7 @@ impl<'a> SensitivityContext<'a> {
             .map_err(|e| e.0.clone())?;
         let adjoint = kkt.adjoint(&grad_t);
         Ok(Self {
+            run,
             problem,
             solution,
             car_table: toml::Table::try_from(&run.prepared.car).map_err(|e| e.to_string())?,
@@ -364,11 +366,8 @@ impl<'a> SensitivityContext<'a> {
     }
 
     /// `du*/dp` at the nodes of the car field `path` ([`SpeedDerivative`]).
-    pub fn speed_derivative(
-        &mut self,
-        run: &LapRun,
-        path: &str,
-    ) -> Result<SpeedDerivative, String> {
+    pub fn speed_derivative(&mut self, path: &str) -> Result<SpeedDerivative, String> {
+        let run = self.run;
         let value = car_parameters(&run.prepared.car)
             .into_iter()
             .find(|(p, _)| p == path)
@@ -483,7 +482,7 @@ pub fn sensitivities_with_speed(
         .collect();
     let speed_derivatives = speed_paths
         .iter()
-        .map(|path| ctx.speed_derivative(run, path))
+        .map(|path| ctx.speed_derivative(path))
         .collect::<Result<_, _>>()?;
     Ok(SensitivityReport {
         lap_time_s: run.lap.trajectory.lap_time,

@@ -14,7 +14,7 @@ use crate::study::{PlannedCase, Role, Study};
 /// The reference's sensitivities and the member's `(car field, value)`
 /// pairs, for a member of a grid ensemble whose varied values are all
 /// numbers of `car.*` fields; `None` otherwise.
-fn grid_member<'r>(
+pub(crate) fn grid_member<'r>(
     study: &Study,
     report: &'r RunReport,
     planned: &PlannedCase,

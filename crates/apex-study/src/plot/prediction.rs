@@ -35,18 +35,11 @@ pub(super) fn speed_prediction(out: &mut Output<'_>, study: &Study, report: &Run
         .filter_map(|&i| {
             let planned = &study.cases[i];
             let predicted = prediction::speed(study, report, planned)?;
-            let sens = report.outcomes[planned.reference?]
-                .sensitivities
-                .as_deref()?;
-            let distance: f64 = planned
-                .parameters
+            let (sens, values) = prediction::grid_member(study, report, planned)?;
+            let distance: f64 = values
                 .iter()
                 .filter_map(|(path, v)| {
-                    let p = sens
-                        .parameters
-                        .iter()
-                        .find(|q| Some(q.path.as_str()) == path.strip_prefix("car."))?;
-                    let v = crate::manifest::number(v)?;
+                    let p = sens.parameters.iter().find(|q| &q.path == path)?;
                     Some(((v - p.value) / p.value.abs().max(f64::MIN_POSITIVE)).abs())
                 })
                 .sum();
