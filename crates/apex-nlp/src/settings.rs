@@ -255,6 +255,10 @@ pub struct Settings {
     /// on, `apex solve --track T --json F` per track) `2` took 1.7 % fewer
     /// iterations.
     pub reg_unperturbed_trial_period: u32,
+    /// `kappa_w^-`: after a step that needed `delta_w^last > 0`, the first
+    /// perturbation tried is `kappa_w^- delta_w^last` (IC-4). Default `1/3`
+    /// (IPOPT's `perturb_dec_fact`).
+    pub reg_hessian_perturbation_decrease: f64,
 
     // ---------------------------------------------------------------- linear solver
     /// Threads of the sparse factorisation: `1` = sequential (right for
@@ -421,6 +425,7 @@ impl Default for Settings {
             reg_neg_curv_test_tol: 0.0,
             reg_neg_curv_test_reg: true,
             reg_unperturbed_trial_period: 2,
+            reg_hessian_perturbation_decrease: 1.0 / 3.0,
             linsolve_threads: 0,
             active_wait: true,
             linsolve_mode: FactorMode::Auto,
@@ -647,6 +652,12 @@ impl Settings {
             "must lie in [0, 1e-4)",
         )?;
         check(
+            self.reg_hessian_perturbation_decrease > 0.0
+                && self.reg_hessian_perturbation_decrease <= 1.0,
+            "reg_hessian_perturbation_decrease",
+            "must lie in (0, 1]",
+        )?;
+        check(
             nonneg(self.reg_neg_curv_test_tol),
             "reg_neg_curv_test_tol",
             "must be non-negative",
@@ -703,6 +714,23 @@ mod tests {
         };
         let err = s.validate().expect_err("invalid");
         assert_eq!(err.field, "mu_tau_min");
+    }
+
+    #[test]
+    fn perturbation_decrease_lies_in_zero_one() {
+        for bad in [0.0, -0.5, 1.5, f64::NAN] {
+            let s = Settings {
+                reg_hessian_perturbation_decrease: bad,
+                ..Settings::default()
+            };
+            let err = s.validate().expect_err("invalid");
+            assert_eq!(err.field, "reg_hessian_perturbation_decrease");
+        }
+        let s = Settings {
+            reg_hessian_perturbation_decrease: 1.0,
+            ..Settings::default()
+        };
+        s.validate().expect("1 keeps delta_w^last");
     }
 
     #[test]

@@ -232,6 +232,7 @@ fn solve_here(
             dc_bar: settings.reg_jacobian_perturbation,
             dc_exp: settings.reg_jacobian_perturbation_exponent,
             unperturbed_period: settings.reg_unperturbed_trial_period.max(1),
+            decrease: settings.reg_hessian_perturbation_decrease,
         },
     };
     let solution = if setup.free.is_empty() {

@@ -21,10 +21,12 @@ pub(crate) struct PerturbParams {
     /// Try the unperturbed matrix every this many iterations while the
     /// last step needed `delta_w > 0` (`1`: always, Algorithm IC).
     pub unperturbed_period: u32,
+    /// `kappa_w^-`: the first perturbation tried after a perturbed step is
+    /// `kappa_w^- delta_w^last`.
+    pub decrease: f64,
 }
 
-/// `kappa_w^-`, `kappa_w^+`, `bar kappa_w^+` of Algorithm IC.
-const KAPPA_MINUS: f64 = 1.0 / 3.0;
+/// `kappa_w^+`, `bar kappa_w^+` of Algorithm IC (`kappa_w^-` is a setting).
 const KAPPA_PLUS: f64 = 8.0;
 const KAPPA_PLUS_BAR: f64 = 100.0;
 // IPOPT also skips the unperturbed trial once the Hessian looks
@@ -71,7 +73,7 @@ impl Perturbation {
             && self.dw_last > 0.0
             && self.since_unperturbed < self.p.unperturbed_period
         {
-            return ((KAPPA_MINUS * self.dw_last).max(self.p.min), 0.0);
+            return ((self.p.decrease * self.dw_last).max(self.p.min), 0.0);
         }
         self.since_unperturbed = 0;
         (0.0, 0.0)
@@ -83,7 +85,7 @@ impl Perturbation {
             if self.dw_last == 0.0 {
                 self.p.first
             } else {
-                (KAPPA_MINUS * self.dw_last).max(self.p.min)
+                (self.p.decrease * self.dw_last).max(self.p.min)
             }
         } else if self.dw_last == 0.0 {
             KAPPA_PLUS_BAR * dw
@@ -131,6 +133,7 @@ mod tests {
             dc_bar: 1e-8,
             dc_exp: 0.25,
             unperturbed_period: 1,
+            decrease: 1.0 / 3.0,
         }
     }
 
@@ -153,6 +156,27 @@ mod tests {
         );
         let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
         assert!((dw - 8e-2 / 3.0).abs() < 1e-15, "later increases x8: {dw}");
+    }
+
+    #[test]
+    fn the_decrease_factor_sets_the_retry_after_a_perturbed_step() {
+        let mut p = Perturbation::new(PerturbParams {
+            decrease: 0.5,
+            unperturbed_period: 2,
+            ..params()
+        });
+        let (dw, dc) = p.first_trial();
+        let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
+        p.accept(dw);
+        // the skipped probe starts at kappa_w^- delta_w^last ...
+        let (dw, _) = p.first_trial();
+        assert!((dw - 0.5e-4).abs() < 1e-18, "{dw}");
+        p.accept(dw);
+        // ... and so does the retry after a failed probe
+        let (dw, dc) = p.first_trial();
+        assert_eq!(dw, 0.0);
+        let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
+        assert!((dw - 0.25e-4).abs() < 1e-18, "{dw}");
     }
 
     #[test]
