@@ -48,6 +48,16 @@ impl<const K: usize> Dual<K> {
         x
     }
 
+    /// `re` with the gradient `grad` (a constant if `grad` is zero).
+    #[inline(always)]
+    pub fn with_gradient(re: f64, grad: [f64; K]) -> Self {
+        Self {
+            re,
+            grad,
+            constant: grad.iter().all(|&g| g == 0.0),
+        }
+    }
+
     /// The gradient.
     #[inline(always)]
     pub fn gradient(&self) -> [f64; K] {

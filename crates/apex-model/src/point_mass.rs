@@ -295,6 +295,24 @@ impl VehicleModel for PointMass {
         }
     }
 
+    /// One `Dual<1>` pass in the direction `dz`.
+    fn eval_directional(
+        &self,
+        z: &[f64],
+        road: &RoadPoint,
+        dz: &[f64],
+        y: &mut [f64],
+        dy: &mut [f64],
+    ) {
+        let zs: [Dual<1>; NZ] = std::array::from_fn(|i| Dual::with_gradient(z[i], [dz[i]]));
+        let mut ys = [Dual::<1>::constant(0.0); NY];
+        self.outputs(&zs, road.kappa, &mut ys);
+        for r in 0..NY {
+            y[r] = ys[r].re;
+            dy[r] = ys[r].gradient()[0];
+        }
+    }
+
     /// The product-rule Hessian ([`PointMass::eval_hessian_by_hand`]),
     /// equal to the `Dual2SVec64<5>` reference to rounding (tested) at some
     /// 1/7 of its cost.

@@ -132,6 +132,27 @@ pub trait VehicleModel: Send + Sync + std::fmt::Debug {
     /// Outputs `y(z)` and the Jacobian `dy/dz` (row-major `n_y x n_z`).
     fn eval_jacobian(&self, z: &[f64], road: &RoadPoint, y: &mut [f64], jac: &mut [f64]);
 
+    /// Outputs `y(z)` and their derivative along the direction `dz`,
+    /// `dy = (dy/dz) dz` (lengths `n_y`), what a directional term needs
+    /// without the whole Jacobian. By default from
+    /// [`eval_jacobian`](Self::eval_jacobian); a model written over
+    /// [`crate::Scalar`] does it in one forward-mode pass in one direction.
+    fn eval_directional(
+        &self,
+        z: &[f64],
+        road: &RoadPoint,
+        dz: &[f64],
+        y: &mut [f64],
+        dy: &mut [f64],
+    ) {
+        let nz = z.len();
+        let mut jac = vec![0.0; y.len() * nz];
+        self.eval_jacobian(z, road, y, &mut jac);
+        for (d, row) in dy.iter_mut().zip(jac.chunks(nz)) {
+            *d = row.iter().zip(dz).map(|(a, b)| a * b).sum();
+        }
+    }
+
     /// The Hessian of `sum_i w_i y_i(z)` (row-major `n_z x n_z`, symmetric),
     /// `w` of length `n_y`.
     fn eval_hessian(&self, z: &[f64], road: &RoadPoint, w: &[f64], hess: &mut [f64]);

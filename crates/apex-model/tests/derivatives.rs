@@ -31,6 +31,41 @@ fn eval_and_eval_jacobian_agree() {
     }
 }
 
+/// The one-direction pass equals the Jacobian times the direction, and
+/// its outputs the Jacobian pass's.
+#[test]
+fn directional_derivatives_equal_the_jacobian_times_the_direction() {
+    let mut rng = Rng::new(5);
+    for (name, model) in variants() {
+        let m = model.as_ref();
+        let (nz, ny) = sizes(m);
+        let sc = scales(m);
+        for _ in 0..POINTS {
+            let (z, road) = random_point(m, &mut rng);
+            let (yj, jac) = jacobian(m, &z, &road);
+            let dz: Vec<f64> = sc.iter().map(|s| s * rng.range(-1.0, 1.0)).collect();
+            let (mut y, mut dy) = (vec![0.0; ny], vec![0.0; ny]);
+            m.eval_directional(&z, &road, &dz, &mut y, &mut dy);
+            for r in 0..ny {
+                let row = &jac[r * nz..(r + 1) * nz];
+                let want: f64 = row.iter().zip(&dz).map(|(a, b)| a * b).sum();
+                let size: f64 = row.iter().zip(&dz).map(|(a, b)| (a * b).abs()).sum();
+                assert!(
+                    (dy[r] - want).abs() <= 1e-13 * size.max(1e-300),
+                    "{name}: row {r}: {} vs {want}",
+                    dy[r]
+                );
+                assert!(
+                    (y[r] - yj[r]).abs() <= 1e-14 * (1.0 + yj[r].abs()),
+                    "{name}: y {} vs {}",
+                    y[r],
+                    yj[r]
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn jacobians_match_finite_differences() {
     let mut rng = Rng::new(2);

@@ -67,6 +67,31 @@ fn rate_row<const K: usize>(
 }
 
 impl SingleTrack {
+    /// Outputs and their derivative along `dz` by one forward-mode pass of
+    /// [`SingleTrack::outputs`] in one direction (the path
+    /// [`eval_directional`](crate::VehicleModel::eval_directional) takes).
+    pub(super) fn directional(
+        &self,
+        z: &[f64],
+        kappa: f64,
+        dz: &[f64],
+        y: &mut [f64],
+        dy: &mut [f64],
+    ) {
+        let nz = self.layout.nz;
+        let ny = self.layout.ny;
+        let mut zs = [Dual::<1>::constant(0.0); MAX_NZ];
+        for ((zs, &z), &d) in zs.iter_mut().zip(&z[..nz]).zip(&dz[..nz]) {
+            *zs = Dual::with_gradient(z, [d]);
+        }
+        let mut ys = [Dual::<1>::constant(0.0); MAX_NY];
+        self.outputs(&zs[..nz], kappa, &mut ys[..ny]);
+        for ((y, dy), v) in y.iter_mut().zip(dy.iter_mut()).zip(&ys[..ny]) {
+            *y = v.re;
+            *dy = v.gradient()[0];
+        }
+    }
+
     /// Outputs and Jacobian by blocks (the path [`eval_jacobian`](crate::VehicleModel::eval_jacobian) takes).
     pub(super) fn jacobian_blocks(&self, z: &[f64], kappa: f64, y: &mut [f64], jac: &mut [f64]) {
         let l = &self.layout;

@@ -378,6 +378,18 @@ impl VehicleModel for SingleTrack {
         self.jacobian_blocks(z, road.kappa, y, jac);
     }
 
+    /// One [`Dual<1>`](crate::dual::Dual) pass of [`SingleTrack::outputs`].
+    fn eval_directional(
+        &self,
+        z: &[f64],
+        road: &RoadPoint,
+        dz: &[f64],
+        y: &mut [f64],
+        dy: &mut [f64],
+    ) {
+        self.directional(z, road.kappa, dz, y, dy);
+    }
+
     fn eval_hessian(&self, z: &[f64], road: &RoadPoint, w: &[f64], hess: &mut [f64]) {
         self.hessian_blocks(z, road.kappa, w, hess);
     }

@@ -102,6 +102,9 @@ pub struct Probe<'a> {
     /// The bound sums with the problem's own model, for the models with
     /// its bounds ([`LapProblem::same_bounds`]).
     own_bound_sums: [f64; 2],
+    /// The problem's own model's state bounds at each state block
+    /// ([`LapProblem::state_block_bounds`]).
+    own_states: Vec<f64>,
 }
 
 /// The values of the two functionals of a [`Probe`].
@@ -182,9 +185,16 @@ impl LapProblem {
     /// Whether `model` gives this NLP the bounds `reference` gives it, bit
     /// for bit: the same variable and constraint bounds, initial and
     /// terminal conditions, and the same track-dependent state bounds at
-    /// every state block. Cheaper than the bounds themselves (no scaling,
-    /// no weights): most parameters leave the bounds alone.
-    fn same_bounds(&self, model: &dyn VehicleModel, reference: &dyn VehicleModel) -> bool {
+    /// every state block (`reference_states`, its
+    /// [`LapProblem::state_block_bounds`], computed once). Cheaper than the
+    /// bounds themselves (no scaling, no weights): most parameters leave
+    /// the bounds alone.
+    fn same_bounds(
+        &self,
+        model: &dyn VehicleModel,
+        reference: &dyn VehicleModel,
+        reference_states: &[f64],
+    ) -> bool {
         let bits = |l: f64, u: f64| (l.to_bits(), u.to_bits());
         let variables = |a: &[Variable], b: &[Variable]| {
             a.len() == b.len()
@@ -219,26 +229,44 @@ impl LapProblem {
             return false;
         }
         let nx = self.d.nx;
-        let mut b = vec![0.0; 4 * nx];
-        let (lo, rest) = b.split_at_mut(nx);
-        let (hi, rest) = rest.split_at_mut(nx);
-        let (lo_ref, hi_ref) = rest.split_at_mut(nx);
+        let (mut lo, mut hi) = (vec![0.0; nx], vec![0.0; nx]);
+        let mut reference = reference_states.chunks(2 * nx);
         self.tables.blocks.iter().all(|block| {
             if matches!(block.kind, BlockKind::NodeControls | BlockKind::MidControls) {
                 return true;
             }
-            for (m, lo, hi) in [
-                (model, &mut *lo, &mut *hi),
-                (reference, &mut *lo_ref, &mut *hi_ref),
-            ] {
-                for (i, v) in m.states().iter().enumerate() {
-                    lo[i] = v.lower;
-                    hi[i] = v.upper;
-                }
-                m.state_bounds_at(&block.road, lo, hi);
-            }
+            let Some(r) = reference.next() else {
+                return false;
+            };
+            Self::state_bounds_of(model, &block.road, &mut lo, &mut hi);
+            let (lo_ref, hi_ref) = r.split_at(nx);
             (0..nx).all(|i| bits(lo[i], hi[i]) == bits(lo_ref[i], hi_ref[i]))
         })
+    }
+
+    /// The simple and track-dependent state bounds of `model` at `road`.
+    fn state_bounds_of(model: &dyn VehicleModel, road: &RoadPoint, lo: &mut [f64], hi: &mut [f64]) {
+        for (i, v) in model.states().iter().enumerate() {
+            lo[i] = v.lower;
+            hi[i] = v.upper;
+        }
+        model.state_bounds_at(road, lo, hi);
+    }
+
+    /// Per state block, the state bounds of `model` there (`n_x` lower,
+    /// then `n_x` upper): what [`LapProblem::same_bounds`] compares with.
+    fn state_block_bounds(&self, model: &dyn VehicleModel) -> Vec<f64> {
+        let nx = self.d.nx;
+        let mut out = Vec::new();
+        let (mut lo, mut hi) = (vec![0.0; nx], vec![0.0; nx]);
+        for block in &self.tables.blocks {
+            if !matches!(block.kind, BlockKind::NodeControls | BlockKind::MidControls) {
+                Self::state_bounds_of(model, &block.road, &mut lo, &mut hi);
+                out.extend_from_slice(&lo);
+                out.extend_from_slice(&hi);
+            }
+        }
+        out
     }
 
     /// Calls `f(j, lower, upper)` with the bounds of the variables of
@@ -256,11 +284,7 @@ impl LapProblem {
         let block = &self.tables.blocks[bi];
         match block.kind {
             BlockKind::NodeStates | BlockKind::MidStates | BlockKind::EndStates => {
-                for (i, v) in model.states().iter().enumerate() {
-                    lo[i] = v.lower;
-                    hi[i] = v.upper;
-                }
-                model.state_bounds_at(road, lo, hi);
+                Self::state_bounds_of(model, road, lo, hi);
                 if block.kind == BlockKind::NodeStates && block.index == 0 {
                     for (i, value) in model.initial_conditions() {
                         lo[i] = value;
@@ -508,6 +532,7 @@ impl LapProblem {
             adjoint_bounds,
             a_x: adjoint.grad_lagrangian.clone(),
             own_bound_sums,
+            own_states: self.state_block_bounds(self.model.as_ref()),
         })
     }
 }
@@ -527,8 +552,6 @@ impl Probe<'_> {
     pub fn evaluate_all(&self, models: &[&dyn VehicleModel]) -> Vec<Result<ProbeValue, EvalError>> {
         let pr = self.problem;
         let d = pr.d;
-        let jac_map = &pr.jac_dense;
-        let pattern = &pr.pattern.jacobian;
         let k = models.len();
         // per point and model: (lagrangian, adjoint, directional), `None`
         // where not finite
@@ -538,23 +561,20 @@ impl Probe<'_> {
                 .par_chunks_mut(k)
                 .enumerate()
                 .for_each(|(p, out)| {
-                    with_scratch(d.nz + d.ny + d.ny * d.nz, |buf| {
+                    with_scratch(d.nz + 2 * d.ny, |buf| {
                         let (z, rest) = buf.split_at_mut(d.nz);
-                        let (y, dense) = rest.split_at_mut(d.ny);
+                        let (y, dy) = rest.split_at_mut(d.ny);
                         pr.point_z(&self.x, p, z);
                         let road = &pr.tables.points[p].road;
                         let wl = &self.w_lagrangian[p * d.ny..(p + 1) * d.ny];
                         let wa = &self.w_adjoint[p * d.ny..(p + 1) * d.ny];
                         let dz = &self.dz[p * d.nz..(p + 1) * d.nz];
                         for (model, out) in models.iter().zip(out) {
-                            model.eval_jacobian(z, road, y, dense);
+                            model.eval_directional(z, road, dz, y, dy);
                             let lagrangian: f64 = wl.iter().zip(y.iter()).map(|(w, v)| w * v).sum();
                             let adjoint: f64 = wa.iter().zip(y.iter()).map(|(w, v)| w * v).sum();
-                            let directional: f64 = pattern
-                                .iter()
-                                .zip(jac_map)
-                                .map(|(&(r, c), &e)| wl[r] * dense[e] * dz[c])
-                                .sum();
+                            let directional: f64 =
+                                wl.iter().zip(dy.iter()).map(|(w, v)| w * v).sum();
                             let v = [lagrangian, adjoint, directional];
                             *out = v.iter().all(|v| v.is_finite()).then_some(v);
                         }
@@ -589,7 +609,7 @@ impl Probe<'_> {
             penalty += term.w * (k * dep).powi(2);
             penalty_dir += 2.0 * term.w * k * k * dep * term.departure(&self.a_x);
         }
-        let [bound_l, bound_a] = if pr.same_bounds(model, pr.model.as_ref()) {
+        let [bound_l, bound_a] = if pr.same_bounds(model, pr.model.as_ref(), &self.own_states) {
             self.own_bound_sums
         } else {
             pr.bound_sums_with(model, [&self.lagrangian_bounds, &self.adjoint_bounds])
