@@ -29,9 +29,13 @@
 //! entries in [`crate::kkt`]'s order), factorised once here; every solve is
 //! refined on the unregularised matrix. Having the solver's pattern, it
 //! reuses the symbolic analysis a solve kept ([`AnalysisCache`],
-//! [`KktSensitivity::at_solution_with`]): no ordering is computed, only
-//! the factorisation (on Mugello the analysis was the largest part of the
-//! sensitivities, see docs/performance.md).
+//! [`KktSensitivity::at_solution_with`]) and the pattern's entries kept
+//! with it (checked against the structure as the values are put in their
+//! order, `Pattern::values_in_order`): no ordering is computed and no
+//! pattern built, only the factorisation (on Mugello the analysis was the
+//! largest part of the sensitivities, see docs/performance.md).
+
+use std::sync::Arc;
 
 use crate::kkt::Pattern;
 use crate::linsolve::{Backend, Inertia, LdlSolver, Multifrontal, OrderingKind, Relaxation};
@@ -119,11 +123,13 @@ pub struct KktSensitivity {
     sigma_xu: Vec<f64>,
     sigma_gl: Vec<f64>,
     sigma_gu: Vec<f64>,
-    /// Entries `(row, col, value)` of the unshifted matrix (one triangle),
-    /// in the order of the pattern ([`Pattern`]).
-    entries: Vec<(usize, usize, f64)>,
+    /// Entries `(row, col)` of the matrix (one triangle), in the order of
+    /// the pattern ([`Pattern`]; the kept analysis's own, not copied).
+    entries: Arc<Vec<(usize, usize)>>,
+    /// The unshifted matrix's value of every entry.
+    values: Vec<f64>,
     /// The value slot of every entry.
-    slot: Vec<usize>,
+    slot: Arc<Vec<usize>>,
     /// Couplings of the fixed variables: `(row of the matrix, fixed
     /// variable, value)`.
     fixed_coupling: Vec<(usize, usize, f64)>,
@@ -236,28 +242,18 @@ impl KktSensitivity {
             .collect();
 
         let nf = setup.free.len();
-        let pattern = Pattern::of(&setup);
-        let mut entries = Vec::with_capacity(pattern.entries.len());
-        for (k, &j) in setup.free.iter().enumerate() {
-            entries.push((k, k, sigma_xl[j] + sigma_xu[j]));
-        }
-        for i in 0..m {
-            let d = if free_row[i] {
+        let mut diag = Vec::with_capacity(nf + m);
+        diag.extend(setup.free.iter().map(|&j| sigma_xl[j] + sigma_xu[j]));
+        diag.extend((0..m).map(|i| {
+            if free_row[i] {
                 -1.0
             } else if equality[i] {
                 0.0
             } else {
                 let s = sigma_gl[i] + sigma_gu[i];
                 if s > 0.0 { -1.0 / s } else { -1e30 }
-            };
-            entries.push((nf + i, nf + i, d));
-        }
-        for &(k, r, c, _) in &pattern.hess {
-            entries.push((r, c, hv[k]));
-        }
-        for &(k, i, c, _) in &pattern.jac {
-            entries.push((nf + i, c, jv[k]));
-        }
+            }
+        }));
         let mut fixed_coupling = Vec::new();
         for (k, (&r, &c)) in setup.hess_rows.iter().zip(&setup.hess_cols).enumerate() {
             match (setup.free_of[r], setup.free_of[c]) {
@@ -274,19 +270,30 @@ impl KktSensitivity {
         }
 
         let dim = nf + m;
-        let kept = analysis.and_then(|a| a.analysis_for(dim, &pattern.entries));
+        // The kept analysis if its pattern is this matrix's (checked as the
+        // values are put in its order), else one AMD analysis of its own
+        // (the solver's `Cheapest` analyses two orders).
+        let kept = analysis.and_then(|a| a.analysis_for(dim)).and_then(|k| {
+            let values = Pattern::values_in_order(&setup, &k.entries, &diag, &hv, &jv)?;
+            Some((k, values))
+        });
         let analysis_reused = kept.is_some();
-        let (backend, slot) = match kept {
-            Some((backend, slot)) => (backend, slot.to_vec()),
-            // One AMD analysis (the solver's `Cheapest` analyses two orders).
-            None => Multifrontal::new(
-                dim,
-                &pattern.entries,
-                OrderingKind::Amd,
-                Relaxation::default(),
-            )
-            .map(|(s, slot)| (Backend::Multifrontal(s), slot))
-            .map_err(|e| SensitivityError::Factorisation(e.to_string()))?,
+        let (backend, entries, slot, values) = match kept {
+            Some((k, values)) => (k.ldl, k.entries, k.slot, values),
+            None => {
+                let entries = Pattern::of(&setup).entries;
+                let values = Pattern::values_in_order(&setup, &entries, &diag, &hv, &jv)
+                    .expect("the setup's own pattern");
+                let (s, slot) =
+                    Multifrontal::new(dim, &entries, OrderingKind::Amd, Relaxation::default())
+                        .map_err(|e| SensitivityError::Factorisation(e.to_string()))?;
+                (
+                    Backend::Multifrontal(s),
+                    Arc::new(entries),
+                    Arc::new(slot),
+                    values,
+                )
+            }
         };
         let Setup { free, free_of, .. } = setup;
         let mut this = Self {
@@ -301,6 +308,7 @@ impl KktSensitivity {
             sigma_gl,
             sigma_gu,
             entries,
+            values,
             slot,
             fixed_coupling,
             backend,
@@ -322,7 +330,8 @@ impl KktSensitivity {
         for shift in [0.0f64, 1e-10, 1e-8, 1e-6, 1e-4] {
             let values = self.backend.values_mut();
             values.fill(0.0);
-            for (&(r, c, v), &s) in self.entries.iter().zip(&self.slot) {
+            let entries = self.entries.iter().zip(&self.values);
+            for ((&(r, c), &v), &s) in entries.zip(self.slot.iter()) {
                 let reg = if r == c {
                     if r < nf {
                         shift
@@ -367,7 +376,7 @@ impl KktSensitivity {
     /// `y = K v` with the unshifted matrix.
     fn product(&self, v: &[f64], y: &mut [f64]) {
         y.fill(0.0);
-        for &(r, c, a) in &self.entries {
+        for (&(r, c), &a) in self.entries.iter().zip(&self.values) {
             y[r] += a * v[c];
             if r != c {
                 y[c] += a * v[r];
@@ -570,6 +579,56 @@ mod tests {
         }
     }
 
+    /// `Param` without the `x0 x1` coupling: the same dimensions, another
+    /// pattern of `K` (no off-diagonal Hessian entry).
+    struct Uncoupled(Param);
+
+    impl Nlp for Uncoupled {
+        fn dims(&self) -> Dims {
+            Dims {
+                nnz_hessian: 2,
+                ..self.0.dims()
+            }
+        }
+        fn bounds(&self, xl: &mut [f64], xu: &mut [f64], gl: &mut [f64], gu: &mut [f64]) {
+            self.0.bounds(xl, xu, gl, gu);
+        }
+        fn initial_point(&self, x: &mut [f64]) {
+            self.0.initial_point(x);
+        }
+        fn jacobian_structure(&self, r: &mut [usize], c: &mut [usize]) {
+            self.0.jacobian_structure(r, c);
+        }
+        fn hessian_structure(&self, r: &mut [usize], c: &mut [usize]) {
+            r.copy_from_slice(&[0, 1]);
+            c.copy_from_slice(&[0, 1]);
+        }
+        fn objective(&self, x: &[f64]) -> Result<f64, EvalError> {
+            Ok((x[0] - self.0.p).powi(2) + (x[1] - 2.0).powi(2))
+        }
+        fn gradient(&self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+            g[0] = 2.0 * (x[0] - self.0.p);
+            g[1] = 2.0 * (x[1] - 2.0);
+            Ok(())
+        }
+        fn constraints(&self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+            self.0.constraints(x, g)
+        }
+        fn jacobian_values(&self, x: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+            self.0.jacobian_values(x, v)
+        }
+        fn hessian_values(
+            &self,
+            _x: &[f64],
+            s: f64,
+            _l: &[f64],
+            v: &mut [f64],
+        ) -> Result<(), EvalError> {
+            v.copy_from_slice(&[2.0 * s, 2.0 * s]);
+            Ok(())
+        }
+    }
+
     fn solved(p: f64, q: f64) -> Solution {
         let settings = Settings {
             tol: 1e-12,
@@ -647,6 +706,11 @@ mod tests {
                 assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "{a} against {b}");
             }
         }
+        // another pattern of the same dimension analyses its own
+        let other = Uncoupled(Param { p, q });
+        let s1 = solve(&other, &settings).unwrap();
+        let theirs = KktSensitivity::at_solution_with(&other, &s1, &cache).unwrap();
+        assert!(!theirs.analysis_reused());
         let (a0, a1) = (own.adjoint(&[1.0, 0.0]), kept.adjoint(&[1.0, 0.0]));
         for in_p in [true, false] {
             let d = derivative(in_p);

@@ -1,5 +1,7 @@
 //! The symbolic analysis of the KKT matrix kept from one solve to the next.
 
+use std::sync::Arc;
+
 use super::FactorSettings;
 use crate::linsolve::Backend;
 
@@ -41,14 +43,25 @@ pub struct AnalysisCache {
 pub(crate) struct Kept {
     pub key: Key,
     pub ldl: Backend,
-    pub slot: Vec<usize>,
+    /// The value slot of every entry of the key (shared: read only).
+    pub slot: Arc<Vec<usize>>,
+}
+
+/// A copy of a kept analysis with the pattern it was computed for
+/// ([`AnalysisCache::analysis_for`]).
+pub(crate) struct KeptPattern {
+    pub ldl: Backend,
+    pub entries: Arc<Vec<(usize, usize)>>,
+    pub slot: Arc<Vec<usize>>,
 }
 
 /// What the symbolic analysis depends on.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct Key {
     pub dim: usize,
-    pub entries: Vec<(usize, usize)>,
+    /// The pattern's entries ([`super::Pattern`]; shared: read only, so
+    /// that a clone or the matrix at a solution takes them without a copy).
+    pub entries: Arc<Vec<(usize, usize)>>,
     pub factor: FactorSettings,
 }
 
@@ -89,21 +102,23 @@ impl AnalysisCache {
         Some(kept)
     }
 
-    /// A copy of the kept analysis and its value slots, if it was computed
-    /// for a matrix of dimension `dim` with the entries `entries` (in that
-    /// order), whatever the factorisation settings: the matrix at a
-    /// solution that [`crate::KktSensitivity`] factorises once. `None` for
-    /// another pattern, an empty cache or faer's backend (not copyable).
-    pub(crate) fn analysis_for(
-        &self,
-        dim: usize,
-        entries: &[(usize, usize)],
-    ) -> Option<(Backend, &[usize])> {
+    /// A copy of the kept analysis (fresh buffers), with its pattern's
+    /// entries and their value slots, if it was computed for a matrix of
+    /// dimension `dim`, whatever the factorisation settings: the matrix at a
+    /// solution that [`crate::KktSensitivity`] factorises once, which checks
+    /// the entries against its own structure. `None` for another
+    /// dimension, an empty cache, a paired analysis or faer's backend (not
+    /// copyable).
+    pub(crate) fn analysis_for(&self, dim: usize) -> Option<KeptPattern> {
         let kept = self.kept.as_ref()?;
-        if kept.key.dim != dim || kept.key.entries != entries || kept.ldl.is_paired() {
+        if kept.key.dim != dim || kept.ldl.is_paired() {
             return None;
         }
-        Some((kept.ldl.try_analysis_copy()?, &kept.slot))
+        Some(KeptPattern {
+            ldl: kept.ldl.try_analysis_copy()?,
+            entries: Arc::clone(&kept.key.entries),
+            slot: Arc::clone(&kept.slot),
+        })
     }
 
     pub(crate) fn keep(&mut self, kept: Kept) {

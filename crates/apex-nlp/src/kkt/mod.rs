@@ -87,6 +87,7 @@ pub(crate) mod cache;
 pub(crate) mod inertia;
 pub(crate) mod pd;
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use self::cache::{AnalysisCache, Kept, Key};
@@ -137,7 +138,7 @@ pub(crate) struct Kkt {
     /// What the analysis was computed for and the value slot of every
     /// entry, to hand the analysis on ([`Kkt::into_kept`]); `None` when
     /// no cache was given or the analysis depends on values (pairs).
-    key: Option<(Key, Vec<usize>)>,
+    key: Option<(Key, Arc<Vec<usize>>)>,
 }
 
 /// The pattern of `K`: its entries in the order the symbolic analysis (and
@@ -180,6 +181,51 @@ impl Pattern {
             }
         }
         Self { entries, hess, jac }
+    }
+
+    /// The values of `K`'s entries in the pattern's order for `setup`:
+    /// `diag` (the `n + m` diagonal entries), then the kept Hessian values
+    /// of `hess`, then the kept Jacobian values of `jac` (structure order),
+    /// if `entries` is this setup's pattern ([`Pattern::of`]), checked entry
+    /// for entry as the values are written (without building the
+    /// pattern); `None` otherwise.
+    pub fn values_in_order(
+        setup: &Setup,
+        entries: &[(usize, usize)],
+        diag: &[f64],
+        hess: &[f64],
+        jac: &[f64],
+    ) -> Option<Vec<f64>> {
+        let n = setup.free.len();
+        let dim = n + setup.m;
+        if diag.len() != dim
+            || entries.len() < dim
+            || !entries[..dim].iter().enumerate().all(|(i, &e)| e == (i, i))
+        {
+            return None;
+        }
+        let mut values = Vec::with_capacity(entries.len());
+        values.extend_from_slice(diag);
+        let mut rest = entries[dim..].iter();
+        for ((&r, &c), &h) in setup.hess_rows.iter().zip(&setup.hess_cols).zip(hess) {
+            let (fr, fc) = (setup.free_of[r], setup.free_of[c]);
+            if fr != NONE && fc != NONE {
+                if rest.next() != Some(&(fr.min(fc), fr.max(fc))) {
+                    return None;
+                }
+                values.push(h);
+            }
+        }
+        for ((&i, &j), &a) in setup.jac_rows.iter().zip(&setup.jac_cols).zip(jac) {
+            let fj = setup.free_of[j];
+            if fj != NONE && setup.row_kind[i] != RowKind::Free {
+                if rest.next() != Some(&(fj, n + i)) {
+                    return None;
+                }
+                values.push(a);
+            }
+        }
+        rest.next().is_none().then_some(values)
     }
 }
 
@@ -385,7 +431,7 @@ impl Kkt {
         let t = Instant::now();
         let key = Key {
             dim,
-            entries,
+            entries: Arc::new(entries),
             factor,
         };
         let mut partner = Vec::new();
@@ -407,6 +453,7 @@ impl Kkt {
                     partner.clone()
                 };
                 Backend::new(dim, &key.entries, factor.mode, factor.threads, &mut pairs)
+                    .map(|(ldl, slot)| (ldl, Arc::new(slot)))
                     .map_err(|e| SolverError::LinearSolver(e.to_string()))?
             }
         };
