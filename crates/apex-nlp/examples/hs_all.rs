@@ -1,5 +1,6 @@
 //! Development aid: solve the whole Hock-Schittkowski set with settings from
-//! environment variables (THETA, KMU, ADAPTIVE) and print a one-line summary
+//! environment variables (THETA, KMU, MINREF, MONOTONE, ADAPTIVE, PERIOD,
+//! RETRY) and print a one-line summary
 //! per failure plus total iterations.
 fn main() {
     let mut s = apex_nlp::Settings::default();
@@ -11,6 +12,12 @@ fn main() {
     }
     if let Some(t) = std::env::var("MINREF").ok().and_then(|v| v.parse().ok()) {
         s.linsolve_min_refinement_steps = t;
+    }
+    if let Some(t) = std::env::var("PERIOD").ok().and_then(|v| v.parse().ok()) {
+        s.reg_unperturbed_trial_period = t;
+    }
+    if std::env::var("RETRY").is_ok() {
+        s.reg_retry_last_perturbation = true;
     }
     if std::env::var("MONOTONE").is_ok() {
         s.mu_strategy = apex_nlp::MuStrategy::Monotone;

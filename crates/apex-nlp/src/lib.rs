@@ -43,7 +43,9 @@
 //!   pairs a constraint row with a variable in a static `2 x 2` pivot,
 //!   from the block's determinant: [`Settings::linsolve_pivot_pairs`]). Wrong inertia or
 //!   singularity is corrected by IPOPT's `delta_w`/`delta_c` heuristic
-//!   (Sec. 3.1, Algorithm IC); every solve is checked, and refined if needed,
+//!   (Sec. 3.1, Algorithm IC; optionally the last step's `delta_w` is
+//!   retried before it grows: [`Settings::reg_retry_last_perturbation`]);
+//!   every solve is checked, and refined if needed,
 //!   on the full primal-dual system. Why an unpivoted factorisation is sound
 //!   here is explained in [`kkt`].
 //! * **Globalisation.** A backtracking line search with the filter of

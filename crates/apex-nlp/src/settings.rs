@@ -245,7 +245,10 @@ pub struct Settings {
     /// directly at `kappa_w^- delta_w^last` (IC-4), saving the factorisation
     /// that would only report the wrong inertia again. Once an unperturbed
     /// matrix is accepted it is tried every iteration until it fails. `1` =
-    /// every iteration (Waechter and Biegler 2006, IPOPT). Default `2`. On
+    /// every iteration (Waechter and Biegler 2006, IPOPT); `0` = only after
+    /// a step whose perturbation fell below the one before (after a failed
+    /// `kappa_w^- delta_w^last` the unperturbed matrix fails too: the
+    /// negative eigenvalues do not increase with `delta_w`). Default `2`. On
     /// the ST-DQ homotopy on Mugello (Hermite-Simpson, all stages to
     /// `tol`) `2` needed 21 % fewer factorisations than `1` for 341
     /// iterations against 346; `3` and `5` keep a perturbation on where none
@@ -253,8 +256,19 @@ pub struct Settings {
     /// ../shared/tracks/Mugello.kappa.csv --solver F`, `F` setting this and
     /// `print_level = 1`). Over the 14 circuits (default homotopy, battery
     /// on, `apex solve --track T --json F` per track) `2` took 1.7 % fewer
-    /// iterations.
+    /// iterations. `0` with [`Settings::reg_retry_last_perturbation`]:
+    /// docs/performance.md, "The inertia correction's retry".
     pub reg_unperturbed_trial_period: u32,
+    /// When the first perturbation tried, `kappa_w^- delta_w^last`, gives
+    /// the wrong inertia, try `delta_w^last` itself before growing by
+    /// `kappa_w^+` (IC-5): the step then keeps the smallest perturbation
+    /// known to work, not `kappa_w^+ kappa_w^-` (8/3) times it, which damps
+    /// the Newton step. Default `false` (Algorithm IC): with a period that
+    /// never probes it saved 3-6 % of the iterations over the 14 circuits
+    /// but cost the energy-budget cases 11 %; with the period `0` as built
+    /// it is not yet swept (docs/performance.md, "The inertia correction's
+    /// retry").
+    pub reg_retry_last_perturbation: bool,
     /// `kappa_w^-`: after a step that needed `delta_w^last > 0`, the first
     /// perturbation tried is `kappa_w^- delta_w^last` (IC-4). Default `1/3`
     /// (IPOPT's `perturb_dec_fact`).
@@ -425,6 +439,7 @@ impl Default for Settings {
             reg_neg_curv_test_tol: 0.0,
             reg_neg_curv_test_reg: true,
             reg_unperturbed_trial_period: 2,
+            reg_retry_last_perturbation: false,
             reg_hessian_perturbation_decrease: 1.0 / 3.0,
             linsolve_threads: 0,
             active_wait: true,

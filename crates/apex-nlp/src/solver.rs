@@ -231,7 +231,8 @@ fn solve_here(
             max: settings.reg_max_hessian_perturbation,
             dc_bar: settings.reg_jacobian_perturbation,
             dc_exp: settings.reg_jacobian_perturbation_exponent,
-            unperturbed_period: settings.reg_unperturbed_trial_period.max(1),
+            unperturbed_period: settings.reg_unperturbed_trial_period,
+            retry_last: settings.reg_retry_last_perturbation,
             decrease: settings.reg_hessian_perturbation_decrease,
         },
     };

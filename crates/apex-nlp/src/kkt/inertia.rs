@@ -19,8 +19,12 @@ pub(crate) struct PerturbParams {
     /// `kappa_c`.
     pub dc_exp: f64,
     /// Try the unperturbed matrix every this many iterations while the
-    /// last step needed `delta_w > 0` (`1`: always, Algorithm IC).
+    /// last step needed `delta_w > 0` (`1`: always, Algorithm IC; `0`:
+    /// never).
     pub unperturbed_period: u32,
+    /// After `kappa_w^- delta_w^last` fails, try `delta_w^last` before
+    /// `kappa_w^+` times the failed value.
+    pub retry_last: bool,
     /// `kappa_w^-`: the first perturbation tried after a perturbed step is
     /// `kappa_w^- delta_w^last`.
     pub decrease: f64,
@@ -36,7 +40,9 @@ const KAPPA_PLUS_BAR: f64 = 100.0;
 // 15-20% more iterations (st-ce on Mugello: 238 iterations ending Acceptable
 // instead of 201 Converged). Instead, after a perturbed step the unperturbed
 // matrix is tried only every `unperturbed_period`-th iteration (the setting
-// `reg_unperturbed_trial_period`), and every iteration again once it passes.
+// `reg_unperturbed_trial_period`; by default not while the steps need a
+// perturbation, which falls by `kappa_w^-` an iteration), and every iteration
+// again once it passes.
 
 /// State carried across iterations.
 #[derive(Clone, Debug)]
@@ -48,6 +54,8 @@ pub(crate) struct Perturbation {
     last_unperturbed: bool,
     /// Iterations since the unperturbed matrix was last tried.
     since_unperturbed: u32,
+    /// The last accepted perturbation was below the one before it.
+    fell: bool,
 }
 
 /// Next trial, or give up.
@@ -60,6 +68,7 @@ impl Perturbation {
             dw_last: 0.0,
             last_unperturbed: true,
             since_unperturbed: 0,
+            fell: false,
         }
     }
 
@@ -69,10 +78,14 @@ impl Perturbation {
     /// (IC-4 without the unperturbed attempt before it).
     pub fn first_trial(&mut self) -> (f64, f64) {
         self.since_unperturbed += 1;
-        if !self.last_unperturbed
-            && self.dw_last > 0.0
-            && self.since_unperturbed < self.p.unperturbed_period
-        {
+        // Period 0: probe only after a step whose perturbation fell (the
+        // negative eigenvalues do not increase with `delta_w`, so after a
+        // failed `kappa_w^- delta_w^last` the unperturbed matrix fails too).
+        let skip = match self.p.unperturbed_period {
+            0 => !self.fell,
+            k => self.since_unperturbed < k,
+        };
+        if !self.last_unperturbed && self.dw_last > 0.0 && skip {
             return ((self.p.decrease * self.dw_last).max(self.p.min), 0.0);
         }
         self.since_unperturbed = 0;
@@ -89,6 +102,8 @@ impl Perturbation {
             }
         } else if self.dw_last == 0.0 {
             KAPPA_PLUS_BAR * dw
+        } else if self.p.retry_last && dw < self.dw_last {
+            self.dw_last
         } else {
             KAPPA_PLUS * dw
         };
@@ -113,6 +128,7 @@ impl Perturbation {
     /// The factorisation with `dw` is used for the step.
     pub fn accept(&mut self, dw: f64) {
         self.last_unperturbed = dw == 0.0;
+        self.fell = dw > 0.0 && dw < self.dw_last;
         if dw > 0.0 {
             self.dw_last = dw;
         }
@@ -133,6 +149,7 @@ mod tests {
             dc_bar: 1e-8,
             dc_exp: 0.25,
             unperturbed_period: 1,
+            retry_last: false,
             decrease: 1.0 / 3.0,
         }
     }
@@ -262,5 +279,62 @@ mod tests {
         assert!((dw - 1e-4 / 3.0).abs() < 1e-18);
         let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
         assert!((dw - 8e-4 / 3.0).abs() < 1e-18, "{dw}");
+    }
+
+    #[test]
+    fn the_retry_tries_the_last_perturbation_before_growing() {
+        let mut p = Perturbation::new(PerturbParams {
+            retry_last: true,
+            ..params()
+        });
+        let (dw, dc) = p.first_trial();
+        let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
+        p.accept(dw);
+        // unperturbed, then dw_last / 3, then dw_last itself, then x8
+        let (dw, dc) = p.first_trial();
+        assert_eq!(dw, 0.0);
+        let (dw, dc) = p.for_wrong_inertia(dw, dc).expect("trial");
+        assert!((dw - 1e-4 / 3.0).abs() < 1e-18, "{dw}");
+        let (dw, dc) = p.for_wrong_inertia(dw, dc).expect("trial");
+        assert_eq!(dw, 1e-4);
+        let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
+        assert!((dw - 8e-4).abs() < 1e-18, "{dw}");
+        // the first perturbation of a step, not only a retry, is bracketed
+        p.accept(1e-4);
+        let mut p2 = p.clone();
+        p2.p.unperturbed_period = 0;
+        let (dw, dc) = p2.first_trial();
+        assert!((dw - 1e-4 / 3.0).abs() < 1e-18, "{dw}");
+        let (dw, _) = p2.for_wrong_inertia(dw, dc).expect("trial");
+        assert_eq!(dw, 1e-4);
+    }
+
+    #[test]
+    fn period_zero_probes_only_after_the_perturbation_fell() {
+        let mut p = Perturbation::new(PerturbParams {
+            unperturbed_period: 0,
+            retry_last: true,
+            ..params()
+        });
+        let (dw, dc) = p.first_trial();
+        assert_eq!(dw, 0.0, "the first matrix is tried unperturbed");
+        let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
+        p.accept(dw);
+        // while kappa_w^- delta_w^last fails and delta_w^last is retried,
+        // the unperturbed matrix is not probed
+        for _ in 0..5 {
+            let (dw, dc) = p.first_trial();
+            assert!((dw - 1e-4 / 3.0).abs() < 1e-18, "{dw}");
+            let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
+            assert_eq!(dw, 1e-4);
+            p.accept(dw);
+        }
+        // once the decreased perturbation passes, the next iteration probes
+        let (dw, _) = p.first_trial();
+        assert!((dw - 1e-4 / 3.0).abs() < 1e-18, "{dw}");
+        p.accept(dw);
+        assert_eq!(p.first_trial().0, 0.0);
+        p.accept(0.0);
+        assert_eq!(p.first_trial().0, 0.0);
     }
 }
