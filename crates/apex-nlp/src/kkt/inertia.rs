@@ -20,7 +20,7 @@ pub(crate) struct PerturbParams {
     pub dc_exp: f64,
     /// Try the unperturbed matrix every this many iterations while the
     /// last step needed `delta_w > 0` (`1`: always, Algorithm IC; `0`:
-    /// never).
+    /// only after a step whose perturbation fell).
     pub unperturbed_period: u32,
     /// After `kappa_w^- delta_w^last` fails, try `delta_w^last` before
     /// `kappa_w^+` times the failed value.
@@ -40,9 +40,8 @@ const KAPPA_PLUS_BAR: f64 = 100.0;
 // 15-20% more iterations (st-ce on Mugello: 238 iterations ending Acceptable
 // instead of 201 Converged). Instead, after a perturbed step the unperturbed
 // matrix is tried only every `unperturbed_period`-th iteration (the setting
-// `reg_unperturbed_trial_period`; by default not while the steps need a
-// perturbation, which falls by `kappa_w^-` an iteration), and every iteration
-// again once it passes.
+// `reg_unperturbed_trial_period`; `0`: only after a step whose perturbation
+// fell), and every iteration again once it passes.
 
 /// State carried across iterations.
 #[derive(Clone, Debug)]
