@@ -266,8 +266,8 @@ pub struct Settings {
     /// the Newton step. Default `false` (Algorithm IC): with a period that
     /// never probes it saved 3-6 % of the iterations over the 14 circuits
     /// but cost the energy-budget cases 11 %; with the period `0` as built
-    /// it is not yet swept (docs/performance.md, "The inertia correction's
-    /// retry").
+    /// it is about neutral, 1-2 % fewer iterations (docs/performance.md,
+    /// "The inertia correction's retry").
     pub reg_retry_last_perturbation: bool,
     /// `kappa_w^-`: after a step that needed `delta_w^last > 0`, the first
     /// perturbation tried is `kappa_w^- delta_w^last` (IC-4). Default `1/3`
