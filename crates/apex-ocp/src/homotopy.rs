@@ -1,7 +1,10 @@
 //! The homotopy (continuation) driver: grow the problem from a
 //! quasi-steady-state lap to the full 11-state car, one model per stage.
 //!
-//! Each stage collocates its model on the same mesh and scheme, starts from
+//! Each stage collocates its model on the same mesh (and scheme, but for a
+//! stage that only gives the next model a rough start: with a
+//! Hermite-Simpson scheme the point mass is solved on the trapezoid,
+//! [`HomotopyOptions::rough_stage_scheme`]), starts from
 //! the previous stage's solution ([`Samples`]: kinematics mapped by the new
 //! model's [`guess`](apex_model::VehicleModel::guess), same-named states and
 //! controls copied) and, with the multipliers of rows and bounds that exist
@@ -58,6 +61,13 @@ pub struct Stage {
     /// needs only the end of the barrier path. `false` for the usual
     /// climb in model fidelity.
     pub converge: bool,
+    /// The stage's collocation scheme (`None`: [`HomotopyOptions::scheme`]).
+    /// The scheme may change from the trapezoid to Hermite-Simpson, the
+    /// multipliers carried by [`LapProblem::multipliers_from_trapezoid`]
+    /// (through the earlier model on the new scheme when the models
+    /// differ); a stage that copies every variable across the change
+    /// starts at [`HomotopyOptions::scheme_change_mu_init`].
+    pub scheme: Option<Scheme>,
 }
 
 impl Stage {
@@ -67,6 +77,7 @@ impl Stage {
             name: name.into(),
             model,
             converge: false,
+            scheme: None,
         }
     }
 }
@@ -166,6 +177,22 @@ pub struct HomotopyOptions {
     /// (`1e-8`: 14), against 110 for the d-q stage after st-ce (a
     /// development example; docs/performance.md).
     pub refine_mu_init: f64,
+    /// Barrier parameter at which a stage begins whose scheme differs from
+    /// the stage before's ([`Stage::scheme`]) and which has all its
+    /// variables. On Mugello at 5 m the d-q stage continued from its own
+    /// trapezoidal solution took 33 Hermite-Simpson iterations from `1e-9`
+    /// (`1e-10`: 34, `1e-8` and `1e-7`: 38, `1e-6`: 66, `1e-4`: 120):
+    /// the two schemes' optima are further apart than the two smoothings'
+    /// (docs/performance.md, issue 30).
+    pub scheme_change_mu_init: f64,
+    /// Scheme of a stage whose successor has variables it lacks (the point
+    /// mass before the single track), when [`HomotopyOptions::scheme`]
+    /// has midpoints (`None`: that scheme). Such a stage only gives its
+    /// successor a start, which begins at `warm_mu_init_guessed` with some
+    /// variables guessed, so its own midpoints buy nothing: on Mugello at
+    /// 5 m the trapezoidal point mass leaves the default scheme's
+    /// iterations and lap as they were (docs/performance.md, issue 30).
+    pub rough_stage_scheme: Option<Scheme>,
     /// Symbolic analyses from an earlier homotopy (its
     /// [`LapSolution::analysis`]) for the first stage to reuse if it has
     /// their KKT pattern: an ensemble's members, started from their
@@ -186,6 +213,8 @@ impl Default for HomotopyOptions {
             carry_multipliers: true,
             intermediate_tol: Some(1e-3),
             refine_mu_init: 1e-9,
+            scheme_change_mu_init: 1e-9,
+            rough_stage_scheme: Some(Scheme::Trapezoidal),
             analysis: None,
         }
     }
@@ -215,6 +244,28 @@ impl LapSolution {
     /// The lap time, only if the solve converged.
     pub fn lap_time(&self) -> Option<f64> {
         self.converged().then_some(self.trajectory.lap_time)
+    }
+}
+
+/// The scheme of stage `i` when it names none: [`HomotopyOptions::rough_stage_scheme`]
+/// for a stage before one that must guess some of its variables (its model
+/// has variables stage `i`'s lacks), with a scheme that has midpoints,
+/// else [`HomotopyOptions::scheme`].
+fn stage_scheme(stages: &[Stage], i: usize, options: &HomotopyOptions) -> Scheme {
+    let lacks_some = |next: &Stage| {
+        let names = |m: &dyn VehicleModel| -> Vec<&'static str> {
+            m.states()
+                .iter()
+                .chain(m.controls())
+                .map(|v| v.name)
+                .collect()
+        };
+        let have = names(stages[i].model.as_ref());
+        names(next.model.as_ref()).iter().any(|n| !have.contains(n))
+    };
+    match (options.rough_stage_scheme, stages.get(i + 1)) {
+        (Some(rough), Some(next)) if options.scheme.has_midpoints() && lacks_some(next) => rough,
+        _ => options.scheme,
     }
 }
 
@@ -259,7 +310,10 @@ pub fn solve_homotopy(
     let mut analysis = options.analysis.as_deref().cloned().unwrap_or_default();
     for (i, stage) in stages.iter().enumerate() {
         let clock = Instant::now();
-        let mut problem = stage_problem(stage, mesh, options.scheme, &samples)?;
+        let scheme = stage
+            .scheme
+            .unwrap_or_else(|| stage_scheme(stages, i, options));
+        let mut problem = stage_problem(stage, mesh, scheme, &samples)?;
         let guessed = !samples.has_every_variable_of(stage.model.as_ref());
         let last = i + 1 == stages.len();
         let refine = i > 0 && stages[i - 1].converge && !guessed;
@@ -267,21 +321,46 @@ pub fn solve_homotopy(
         if let (false, false, Some(tol)) = (last, stage.converge, options.intermediate_tol) {
             settings.tol = settings.tol.max(tol);
         }
+        let scheme_changed = previous.as_ref().is_some_and(|(p, _)| p.scheme() != scheme);
         let warm = match (&previous, options.carry_multipliers) {
             (_, false) => None,
-            (Some((prev_problem, prev_solution)), true) => Some(problem.multipliers_from(
-                prev_problem,
-                &apex_nlp::Multipliers {
+            (Some((prev_problem, prev_solution)), true) => {
+                let m = apex_nlp::Multipliers {
                     lambda: prev_solution.lambda.clone(),
                     z_lower: prev_solution.z_lower.clone(),
                     z_upper: prev_solution.z_upper.clone(),
-                },
-            )),
+                };
+                Some(if scheme_changed {
+                    let context =
+                        |e: OcpError| OcpError::Model(format!("stage {}: {e}", stage.name));
+                    if problem.has_variables_of(prev_problem) {
+                        problem
+                            .multipliers_from_trapezoid(prev_problem, &m)
+                            .map_err(context)?
+                    } else {
+                        // Through the previous model on this scheme.
+                        let bridge = stage_problem(
+                            &Stage::new(&stage.name, prev_problem.model().clone()),
+                            mesh,
+                            scheme,
+                            &samples,
+                        )?;
+                        let m = bridge
+                            .multipliers_from_trapezoid(prev_problem, &m)
+                            .map_err(context)?;
+                        problem.multipliers_from(&bridge, &m)
+                    }
+                } else {
+                    problem.multipliers_from(prev_problem, &m)
+                })
+            }
             (None, true) => start_multipliers.map(|named| problem.warm_multipliers(named)),
         };
         if let Some(warm) = warm {
             settings.mu_init = if guessed {
                 options.warm_mu_init_guessed
+            } else if scheme_changed {
+                options.scheme_change_mu_init
             } else if refine {
                 options.refine_mu_init
             } else {

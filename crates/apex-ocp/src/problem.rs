@@ -37,6 +37,7 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
+mod across;
 mod parametric;
 mod repeat;
 pub use parametric::{NlpBounds, NlpData, Probe, ProbeValue};
