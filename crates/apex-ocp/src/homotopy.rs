@@ -189,9 +189,10 @@ pub struct HomotopyOptions {
     /// mass before the single track), when [`HomotopyOptions::scheme`]
     /// has midpoints (`None`: that scheme). Such a stage only gives its
     /// successor a start, which begins at `warm_mu_init_guessed` with some
-    /// variables guessed, so its own midpoints buy nothing: on Mugello at
-    /// 5 m the trapezoidal point mass leaves the default scheme's
-    /// iterations and lap as they were (docs/performance.md, issue 30).
+    /// variables guessed, so its own midpoints buy nothing: the same laps,
+    /// a few per cent fewer iterations over the 14 circuits with either
+    /// tyre and 4.5 % less work on Mugello (docs/performance.md,
+    /// "Mixed-scheme homotopies").
     pub rough_stage_scheme: Option<Scheme>,
     /// Symbolic analyses from an earlier homotopy (its
     /// [`LapSolution::analysis`]) for the first stage to reuse if it has
