@@ -9,19 +9,9 @@ mod pm_lap;
 
 use apex_model::Car;
 use apex_nlp::Status;
-use apex_ocp::{HomotopyObserver, HomotopyOptions, LapProblem, LapSolution, Mesh, Scheme, Stage};
-use pm_lap::{solve_from_qss, solve_from_qss_observed};
+use apex_ocp::{HomotopyOptions, LapSolution, Scheme, Stage};
+use pm_lap::{StageStarts, handling_mesh, solve_from_qss, solve_from_qss_observed};
 use std::sync::Arc;
-
-/// The shipped handling circuit at ds = 10 m.
-fn handling_mesh() -> Mesh {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tracks/handling.kappa.csv"
-    );
-    let track = apex_track::load(std::path::Path::new(path)).unwrap();
-    Mesh::from_track(&track, 10.0).unwrap()
-}
 
 /// The stages `names` (model names of `apex_model::registry::build`) of the default car.
 fn stages(names: &[&str]) -> Vec<Stage> {
@@ -79,31 +69,10 @@ fn loose_intermediate_stages_end_at_the_same_lap() {
     );
 }
 
-/// Records the barrier parameter of each stage's first iterate.
-#[derive(Default)]
-struct FirstMu {
-    stages: Vec<(String, Option<f64>)>,
-}
-
-impl apex_nlp::Observer for FirstMu {
-    fn on_iter(&mut self, record: &apex_nlp::IterRecord, _x: &[f64]) -> apex_nlp::Control {
-        if let Some((_, mu @ None)) = self.stages.last_mut() {
-            *mu = Some(record.mu);
-        }
-        apex_nlp::Control::Continue
-    }
-}
-
-impl HomotopyObserver for FirstMu {
-    fn begin_stage(&mut self, name: &str, _problem: &LapProblem) {
-        self.stages.push((name.to_string(), None));
-    }
-}
-
 #[test]
 fn a_stage_that_guesses_variables_starts_at_its_own_barrier_parameter() {
     let options = HomotopyOptions::default();
-    let mut observer = FirstMu::default();
+    let mut observer = StageStarts::default();
     let lap = solve_from_qss_observed(
         &handling_mesh(),
         &stages(&["pm", "st-ce", "st-dq"]),
@@ -114,7 +83,7 @@ fn a_stage_that_guesses_variables_starts_at_its_own_barrier_parameter() {
     let first: Vec<(&str, f64)> = observer
         .stages
         .iter()
-        .map(|(name, mu)| (name.as_str(), mu.unwrap()))
+        .map(|(name, _, mu)| (name.as_str(), mu.unwrap()))
         .collect();
     // the point mass starts cold; the single track guesses its sideslip,
     // yaw rate, steering and powers from the point mass's kinematics; the
@@ -146,10 +115,14 @@ fn a_converged_stage_is_refined_from_the_end_of_the_barrier_path() {
     });
     all.push(Stage::new("st-dq", dq(&car)));
     let options = HomotopyOptions::default();
-    let mut observer = FirstMu::default();
+    let mut observer = StageStarts::default();
     let lap = solve_from_qss_observed(&handling_mesh(), &all, &options, &mut observer);
     assert!(lap.converged(), "{:?}", lap.solution.status);
-    let first: Vec<f64> = observer.stages.iter().map(|(_, mu)| mu.unwrap()).collect();
+    let first: Vec<f64> = observer
+        .stages
+        .iter()
+        .map(|(_, _, mu)| mu.unwrap())
+        .collect();
     assert_eq!(first[2], options.warm_mu_init);
     assert_eq!(first[3], options.refine_mu_init);
     // the wide stage met the full tolerance although a stage followed, so

@@ -9,19 +9,9 @@ mod pm_lap;
 
 use apex_model::Car;
 use apex_nlp::Multipliers;
-use apex_ocp::{HomotopyObserver, HomotopyOptions, LapProblem, Mesh, Scheme, Stage};
-use pm_lap::{solve_from_qss, solve_from_qss_observed};
+use apex_ocp::{HomotopyOptions, Scheme, Stage};
+use pm_lap::{StageStarts, handling_mesh, solve_from_qss, solve_from_qss_observed};
 use std::sync::Arc;
-
-/// The shipped handling circuit at ds = 10 m.
-fn handling_mesh() -> Mesh {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tracks/handling.kappa.csv"
-    );
-    let track = apex_track::load(std::path::Path::new(path)).unwrap();
-    Mesh::from_track(&track, 10.0).unwrap()
-}
 
 fn stage(name: &str, scheme: Option<Scheme>) -> Stage {
     let model = apex_model::registry::build(name, &Car::default()).unwrap();
@@ -89,33 +79,12 @@ fn trapezoidal_multipliers_carried_by_their_weights_approximate_hermite_simpsons
     assert!(hermite < 0.5, "Hermite rows {hermite}");
 }
 
-/// Records the scheme and the barrier parameter of each stage's first iterate.
-#[derive(Default)]
-struct Begins {
-    stages: Vec<(Scheme, Option<f64>)>,
-}
-
-impl apex_nlp::Observer for Begins {
-    fn on_iter(&mut self, record: &apex_nlp::IterRecord, _x: &[f64]) -> apex_nlp::Control {
-        if let Some((_, mu @ None)) = self.stages.last_mut() {
-            *mu = Some(record.mu);
-        }
-        apex_nlp::Control::Continue
-    }
-}
-
-impl HomotopyObserver for Begins {
-    fn begin_stage(&mut self, _name: &str, problem: &LapProblem) {
-        self.stages.push((problem.scheme(), None));
-    }
-}
-
 #[test]
 fn a_stage_continued_from_its_trapezoidal_solution_ends_at_hermite_simpsons_lap() {
     let mesh = handling_mesh();
     let options = HomotopyOptions::default();
     let alone = solve_from_qss(&mesh, &[stage("pm", None)], &options);
-    let mut begins = Begins::default();
+    let mut begins = StageStarts::default();
     let stages = [stage("pm", Some(Scheme::Trapezoidal)), stage("pm", None)];
     let continued = solve_from_qss_observed(&mesh, &stages, &options, &mut begins);
     assert!(alone.converged() && continued.converged());
@@ -123,10 +92,10 @@ fn a_stage_continued_from_its_trapezoidal_solution_ends_at_hermite_simpsons_lap(
     // (a nearby local optimum: 92.07584 s against 92.07625 s alone)
     assert!((a - c).abs() < 1e-5 * a, "{c} against {a}");
     assert_eq!(
-        begins.stages[1],
+        (begins.stages[1].1, begins.stages[1].2),
         (Scheme::default(), Some(options.scheme_change_mu_init))
     );
-    assert_eq!(begins.stages[0].0, Scheme::Trapezoidal);
+    assert_eq!(begins.stages[0].1, Scheme::Trapezoidal);
 }
 
 #[test]
@@ -138,10 +107,10 @@ fn the_point_mass_before_the_single_track_is_solved_on_the_trapezoid() {
             rough_stage_scheme,
             ..HomotopyOptions::default()
         };
-        let mut begins = Begins::default();
+        let mut begins = StageStarts::default();
         let lap = solve_from_qss_observed(&mesh, &stages, &options, &mut begins);
         assert!(lap.converged(), "{:?}", lap.solution.status);
-        let schemes: Vec<Scheme> = begins.stages.iter().map(|s| s.0).collect();
+        let schemes: Vec<Scheme> = begins.stages.iter().map(|s| s.1).collect();
         (lap.lap_time().unwrap(), schemes)
     };
     let (rough, schemes) = solve(Some(Scheme::Trapezoidal));

@@ -5,7 +5,8 @@
 use apex_model::{Car, PointMass, VehicleModel, qss_lap};
 use apex_nlp::Settings;
 use apex_ocp::{
-    HomotopyObserver, HomotopyOptions, LapSolution, Mesh, Samples, Scheme, Stage, solve_homotopy,
+    HomotopyObserver, HomotopyOptions, LapProblem, LapSolution, Mesh, Samples, Scheme, Stage,
+    solve_homotopy,
 };
 use std::sync::Arc;
 
@@ -47,4 +48,38 @@ pub fn solve_point_mass(track: &apex_track::Track, scheme: Scheme) -> LapSolutio
     let lap = solve_from_qss(&mesh, &stages, &options);
     assert!(lap.converged(), "{scheme}: {:?}", lap.solution.status);
     lap
+}
+
+/// The shipped handling circuit at ds = 10 m.
+#[allow(dead_code)]
+pub fn handling_mesh() -> Mesh {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tracks/handling.kappa.csv"
+    );
+    let track = apex_track::load(std::path::Path::new(path)).unwrap();
+    Mesh::from_track(&track, 10.0).unwrap()
+}
+
+/// Records each stage's name, scheme and the barrier parameter of its first
+/// iterate.
+#[allow(dead_code)]
+#[derive(Default)]
+pub struct StageStarts {
+    pub stages: Vec<(String, Scheme, Option<f64>)>,
+}
+
+impl apex_nlp::Observer for StageStarts {
+    fn on_iter(&mut self, record: &apex_nlp::IterRecord, _x: &[f64]) -> apex_nlp::Control {
+        if let Some((_, _, mu @ None)) = self.stages.last_mut() {
+            *mu = Some(record.mu);
+        }
+        apex_nlp::Control::Continue
+    }
+}
+
+impl HomotopyObserver for StageStarts {
+    fn begin_stage(&mut self, name: &str, problem: &LapProblem) {
+        self.stages.push((name.to_string(), problem.scheme(), None));
+    }
 }
