@@ -31,7 +31,7 @@ use crate::mesh::Mesh;
 use crate::problem::{LapProblem, NamedMultipliers};
 use crate::scheme::Scheme;
 use crate::trajectory::Trajectory;
-use crate::warm::Samples;
+use crate::warm::{Samples, variable_names};
 use apex_model::VehicleModel;
 use apex_nlp::{AnalysisCache, Observer, Settings, Solution, Status};
 use serde::Serialize;
@@ -254,15 +254,8 @@ impl LapSolution {
 /// else [`HomotopyOptions::scheme`].
 fn stage_scheme(stages: &[Stage], i: usize, options: &HomotopyOptions) -> Scheme {
     let lacks_some = |next: &Stage| {
-        let names = |m: &dyn VehicleModel| -> Vec<&'static str> {
-            m.states()
-                .iter()
-                .chain(m.controls())
-                .map(|v| v.name)
-                .collect()
-        };
-        let have = names(stages[i].model.as_ref());
-        names(next.model.as_ref()).iter().any(|n| !have.contains(n))
+        let have: Vec<&str> = variable_names(stages[i].model.as_ref()).collect();
+        variable_names(next.model.as_ref()).any(|n| !have.contains(&n))
     };
     match (options.rough_stage_scheme, stages.get(i + 1)) {
         (Some(rough), Some(next)) if options.scheme.has_midpoints() && lacks_some(next) => rough,

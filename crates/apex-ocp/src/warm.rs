@@ -14,6 +14,16 @@
 use crate::problem::LapProblem;
 use apex_model::{Kinematics, RoadPoint, VehicleModel};
 
+/// The names of `model`'s states, then its controls, in the model's order
+/// (the columns of `z`).
+pub(crate) fn variable_names(model: &dyn VehicleModel) -> impl Iterator<Item = &'static str> + '_ {
+    model
+        .states()
+        .iter()
+        .chain(model.controls())
+        .map(|v| v.name)
+}
+
 /// A lap as samples along `s` (periodic), for warm starts.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Samples {
@@ -43,12 +53,7 @@ impl Samples {
     /// Samples of a solution at every evaluation point of its problem.
     pub fn from_solution(problem: &LapProblem, x: &[f64]) -> Self {
         let model = problem.model();
-        let names: Vec<&'static str> = model
-            .states()
-            .iter()
-            .chain(model.controls())
-            .map(|v| v.name)
-            .collect();
+        let names: Vec<&'static str> = variable_names(model.as_ref()).collect();
         // Along `s`; where two points share an `s` (controls constant per
         // interval: the end of interval k - 1 and node k), the node last,
         // so that from `s_k` on the samples hold interval k's control.
@@ -133,11 +138,8 @@ impl Samples {
     /// [`Samples::guess_with`].
     pub fn columns_of(&self, model: &dyn VehicleModel) -> Columns {
         Columns(
-            model
-                .states()
-                .iter()
-                .chain(model.controls())
-                .map(|v| self.names.iter().position(|&n| n == v.name))
+            variable_names(model)
+                .map(|name| self.names.iter().position(|&n| n == name))
                 .collect(),
         )
     }
