@@ -33,7 +33,7 @@ use std::time::Instant;
 use apex_model::registry::{ModelChoice, Stage, WIDE_SMOOTHING_FACTOR};
 use apex_model::{Car, Kinematics, PointMass, VehicleModel, qss_lap};
 use apex_nlp::{AnalysisCache, Settings};
-use apex_ocp::homotopy::{HomotopyOptions, LapSolution, StageReport};
+use apex_ocp::homotopy::{HomotopyOptions, InertiaRetry, LapSolution, StageReport};
 use apex_ocp::{HomotopyObserver, Mesh, NamedMultipliers, Samples, Scheme, solve_homotopy};
 
 use crate::overrides::apply_overrides;
@@ -248,8 +248,9 @@ pub fn prepare(spec: &LapSpec) -> Result<Prepared, LapError> {
         spec.homotopy.clone()
     };
     let qss = homotopy.first() == Some(&Stage::Qss);
-    let mut stages = Vec::new();
+    let mut stages: Vec<apex_ocp::Stage> = Vec::new();
     for (i, stage) in homotopy.iter().enumerate() {
+        let after_relative = i > 0 && matches!(homotopy[i - 1], Stage::SimplerWide(_));
         match stage {
             Stage::Qss if i == 0 => {}
             Stage::Qss => {
@@ -288,6 +289,9 @@ pub fn prepare(spec: &LapSpec) -> Result<Prepared, LapError> {
                 ));
             }
         }
+        if let Some(last) = stages.last_mut() {
+            last.after_relative = after_relative;
+        }
     }
     Ok(Prepared {
         car,
@@ -317,6 +321,15 @@ pub fn warm_stages(stages: &[apex_ocp::Stage]) -> &[apex_ocp::Stage] {
 }
 
 /// The quasi-steady-state lap on the reference line as the first guess.
+/// The inertia retry of a stage after its car's simpler relative
+/// ([`apex_ocp::Stage::after_relative`]): apex-ocp's default, unless the
+/// case's `[solver]` sets the retry settings, which then hold in every stage.
+fn after_relative_retry(settings: &Settings) -> Option<InertiaRetry> {
+    let defaults = HomotopyOptions::default();
+    let own = InertiaRetry::of(settings) != InertiaRetry::of(&defaults.settings);
+    defaults.after_relative.filter(|_| !own)
+}
+
 fn qss_start(prep: &Prepared) -> Result<(Samples, StageReport), String> {
     let clock = Instant::now();
     let pm = PointMass::new(&prep.car).map_err(|e| e.to_string())?;
@@ -568,6 +581,7 @@ impl LapSolver {
             settings: prep.settings.clone(),
             analysis: warm.and_then(|_| self.analysis.lock().ok()?.clone()),
             warm_mu_init: stint_mu.unwrap_or(defaults.warm_mu_init),
+            after_relative: after_relative_retry(&prep.settings),
             ..defaults
         };
         let mut custom = observer(&prep.mesh);
@@ -610,6 +624,20 @@ impl LapSolver {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_case_that_sets_the_retry_keeps_it_after_the_relative() {
+        let mut settings = Settings::default();
+        assert_eq!(
+            after_relative_retry(&settings),
+            Some(InertiaRetry::PERSISTENT)
+        );
+        settings.reg_retry_last_perturbation = true;
+        assert_eq!(after_relative_retry(&settings), None);
+        settings = Settings::default();
+        settings.reg_unperturbed_trial_period = 3;
+        assert_eq!(after_relative_retry(&settings), None);
+    }
 
     fn spec(model: &str, homotopy: Vec<Stage>) -> LapSpec {
         LapSpec {

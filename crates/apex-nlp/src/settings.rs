@@ -257,7 +257,10 @@ pub struct Settings {
     /// `print_level = 1`). Over the 14 circuits (default homotopy, battery
     /// on, `apex solve --track T --json F` per track) `2` took 1.7 % fewer
     /// iterations. `0` with [`Settings::reg_retry_last_perturbation`]:
-    /// docs/performance.md, "The inertia correction's retry".
+    /// docs/performance.md, "The inertia correction's retry". A period
+    /// longer than the solve (`4294967295`) never probes once a step was
+    /// perturbed: apex-ocp's homotopy uses it where a stage takes on a
+    /// nonlinear component (`apex_ocp::InertiaRetry::PERSISTENT`).
     pub reg_unperturbed_trial_period: u32,
     /// When the first perturbation tried, `kappa_w^- delta_w^last`, gives
     /// the wrong inertia, try `delta_w^last` itself before growing by

@@ -3,8 +3,8 @@
 //!
 //! Each stage collocates its model on the same mesh (and scheme, but for a
 //! stage that only gives the next model a rough start: with a
-//! Hermite-Simpson scheme the point mass is solved on the trapezoid,
-//! [`HomotopyOptions::rough_stage_scheme`]), starts from
+//! Hermite-Simpson scheme the point mass and a car's simpler relative are
+//! solved on the trapezoid, [`HomotopyOptions::rough_stage_scheme`]), starts from
 //! the previous stage's solution ([`Samples`]: kinematics mapped by the new
 //! model's [`guess`](apex_model::VehicleModel::guess), same-named states and
 //! controls copied) and, with the multipliers of rows and bounds that exist
@@ -68,6 +68,15 @@ pub struct Stage {
     /// differ); a stage that copies every variable across the change
     /// starts at [`HomotopyOptions::scheme_change_mu_init`].
     pub scheme: Option<Scheme>,
+    /// The stage's model takes on a component that the stage before
+    /// solved with its simpler relative (the Magic Formula tyres after the
+    /// linear tyres of their cornering stiffness). Its steps start where
+    /// the exact Hessian is indefinite, and most of them need an inertia
+    /// correction, so it solves with [`HomotopyOptions::after_relative`]
+    /// and begins at [`HomotopyOptions::warm_mu_init`] on any scheme (it
+    /// solves another problem than the stage before, whose scheme is
+    /// [`HomotopyOptions::rough_stage_scheme`]).
+    pub after_relative: bool,
 }
 
 impl Stage {
@@ -78,7 +87,45 @@ impl Stage {
             model,
             converge: false,
             scheme: None,
+            after_relative: false,
         }
+    }
+}
+
+/// The inertia correction's retry settings, which a stage may set apart
+/// from the rest ([`Stage::after_relative`]): the solver's
+/// [`Settings::reg_unperturbed_trial_period`] and
+/// [`Settings::reg_retry_last_perturbation`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InertiaRetry {
+    /// [`Settings::reg_unperturbed_trial_period`].
+    pub unperturbed_trial_period: u32,
+    /// [`Settings::reg_retry_last_perturbation`].
+    pub retry_last_perturbation: bool,
+}
+
+impl InertiaRetry {
+    /// Once a step needs a perturbation, never probe the unperturbed
+    /// matrix again in the stage (a period longer than any stage), and
+    /// retry the last perturbation before growing it: the smallest
+    /// perturbation known to work, one factorisation more only when it
+    /// fails.
+    pub const PERSISTENT: Self = Self {
+        unperturbed_trial_period: u32::MAX,
+        retry_last_perturbation: true,
+    };
+
+    /// The retry settings of `settings`.
+    pub fn of(settings: &Settings) -> Self {
+        Self {
+            unperturbed_trial_period: settings.reg_unperturbed_trial_period,
+            retry_last_perturbation: settings.reg_retry_last_perturbation,
+        }
+    }
+
+    fn apply(self, settings: &mut Settings) {
+        settings.reg_unperturbed_trial_period = self.unperturbed_trial_period;
+        settings.reg_retry_last_perturbation = self.retry_last_perturbation;
     }
 }
 
@@ -179,21 +226,36 @@ pub struct HomotopyOptions {
     pub refine_mu_init: f64,
     /// Barrier parameter at which a stage begins whose scheme differs from
     /// the stage before's ([`Stage::scheme`]) and which has all its
-    /// variables. On Mugello at 5 m the d-q stage continued from its own
+    /// variables (but for a [`Stage::after_relative`]). On Mugello at 5 m the d-q stage continued from its own
     /// trapezoidal solution took 33 Hermite-Simpson iterations from `1e-9`
     /// (`1e-10`: 34, `1e-8` and `1e-7`: 38, `1e-6`: 66, `1e-4`: 120):
     /// the two schemes' optima are further apart than the two smoothings'
     /// (docs/performance.md, issue 30).
     pub scheme_change_mu_init: f64,
     /// Scheme of a stage whose successor has variables it lacks (the point
-    /// mass before the single track), when [`HomotopyOptions::scheme`]
-    /// has midpoints (`None`: that scheme). Such a stage only gives its
-    /// successor a start, which begins at `warm_mu_init_guessed` with some
-    /// variables guessed, so its own midpoints buy nothing: the same laps,
-    /// a few per cent fewer iterations over the 14 circuits with either
-    /// tyre and 4.5 % less work on Mugello (docs/performance.md,
-    /// "Mixed-scheme homotopies").
+    /// mass before the single track) or is marked [`Stage::after_relative`]
+    /// (the linear tyres before the Magic Formula's), when
+    /// [`HomotopyOptions::scheme`] has midpoints (`None`: that scheme).
+    /// Such a stage only gives its successor a start, which begins at
+    /// `warm_mu_init_guessed` with some variables guessed or at
+    /// `warm_mu_init` on another model, so its own midpoints buy nothing.
+    /// For the point mass: the same laps, a few per cent fewer iterations
+    /// over the 14 circuits with either tyre and 4.5 % less work on
+    /// Mugello (docs/performance.md, "Mixed-scheme homotopies"); for the
+    /// Magic Formula's relative 6.2 % less work on Mugello
+    /// (docs/performance.md, "The stage after the relative").
     pub rough_stage_scheme: Option<Scheme>,
+    /// Inertia correction of a stage marked [`Stage::after_relative`]
+    /// (`None`: [`HomotopyOptions::settings`]' own). The default,
+    /// [`InertiaRetry::PERSISTENT`], took 1.7 % fewer iterations and 4.2 %
+    /// fewer factorisations over the 14 circuits with Magic Formula tyres
+    /// (default scheme, battery on; -2.2 % / -3.7 % battery off,
+    /// trapezoidal -2.4 % / -4.7 %), the same laps; on Mugello 126
+    /// iterations instead of 147 (docs/performance.md, "The stage after
+    /// the relative"). The global settings it replaces keep the spec's car
+    /// and the energy-budget cases on Algorithm IC, where this retry costs
+    /// iterations.
+    pub after_relative: Option<InertiaRetry>,
     /// Symbolic analyses from an earlier homotopy (its
     /// [`LapSolution::analysis`]) for the first stage to reuse if it has
     /// their KKT pattern: an ensemble's members, started from their
@@ -216,6 +278,7 @@ impl Default for HomotopyOptions {
             refine_mu_init: 1e-9,
             scheme_change_mu_init: 1e-9,
             rough_stage_scheme: Some(Scheme::Trapezoidal),
+            after_relative: Some(InertiaRetry::PERSISTENT),
             analysis: None,
         }
     }
@@ -250,15 +313,20 @@ impl LapSolution {
 
 /// The scheme of stage `i` when it names none: [`HomotopyOptions::rough_stage_scheme`]
 /// for a stage before one that must guess some of its variables (its model
-/// has variables stage `i`'s lacks), with a scheme that has midpoints,
-/// else [`HomotopyOptions::scheme`].
+/// has variables stage `i`'s lacks) or that follows a simpler relative
+/// ([`Stage::after_relative`]), with a scheme that has midpoints, else
+/// [`HomotopyOptions::scheme`].
 fn stage_scheme(stages: &[Stage], i: usize, options: &HomotopyOptions) -> Scheme {
     let lacks_some = |next: &Stage| {
         let have: Vec<&str> = variable_names(stages[i].model.as_ref()).collect();
         variable_names(next.model.as_ref()).any(|n| !have.contains(&n))
     };
     match (options.rough_stage_scheme, stages.get(i + 1)) {
-        (Some(rough), Some(next)) if options.scheme.has_midpoints() && lacks_some(next) => rough,
+        (Some(rough), Some(next))
+            if options.scheme.has_midpoints() && (next.after_relative || lacks_some(next)) =>
+        {
+            rough
+        }
         _ => options.scheme,
     }
 }
@@ -315,6 +383,9 @@ pub fn solve_homotopy(
         if let (false, false, Some(tol)) = (last, stage.converge, options.intermediate_tol) {
             settings.tol = settings.tol.max(tol);
         }
+        if let (true, Some(retry)) = (stage.after_relative, options.after_relative) {
+            retry.apply(&mut settings);
+        }
         let scheme_changed = previous.as_ref().is_some_and(|(p, _)| p.scheme() != scheme);
         let warm = match (&previous, options.carry_multipliers) {
             (_, false) => None,
@@ -353,6 +424,8 @@ pub fn solve_homotopy(
         if let Some(warm) = warm {
             settings.mu_init = if guessed {
                 options.warm_mu_init_guessed
+            } else if stage.after_relative {
+                options.warm_mu_init
             } else if scheme_changed {
                 options.scheme_change_mu_init
             } else if refine {

@@ -24,7 +24,8 @@ pub mod warm;
 
 pub use error::OcpError;
 pub use homotopy::{
-    HomotopyObserver, HomotopyOptions, LapSolution, Stage, StageReport, solve_homotopy,
+    HomotopyObserver, HomotopyOptions, InertiaRetry, LapSolution, Stage, StageReport,
+    solve_homotopy,
 };
 pub use mesh::{Frame, Mesh};
 pub use problem::{LapProblem, NamedMultipliers, NlpBounds, NlpData, Probe, ProbeValue, RowKind};

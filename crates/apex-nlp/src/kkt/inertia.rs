@@ -308,10 +308,11 @@ mod tests {
         assert_eq!(dw, 1e-4);
     }
 
-    #[test]
-    fn period_zero_probes_only_after_the_perturbation_fell() {
+    /// With the retry and `period`, after the first matrix failed
+    /// unperturbed and `delta_w^0 = 1e-4` was accepted.
+    fn perturbed_once(period: u32) -> Perturbation {
         let mut p = Perturbation::new(PerturbParams {
-            unperturbed_period: 0,
+            unperturbed_period: period,
             retry_last: true,
             ..params()
         });
@@ -319,6 +320,23 @@ mod tests {
         assert_eq!(dw, 0.0, "the first matrix is tried unperturbed");
         let (dw, _) = p.for_wrong_inertia(dw, dc).expect("trial");
         p.accept(dw);
+        p
+    }
+
+    #[test]
+    fn the_longest_period_never_probes_once_perturbed() {
+        let mut p = perturbed_once(u32::MAX);
+        // a falling perturbation does not bring the probe back
+        for k in 1..=5 {
+            let (dw, _) = p.first_trial();
+            assert!((dw - 1e-4 / 3f64.powi(k)).abs() < 1e-18, "{dw}");
+            p.accept(dw);
+        }
+    }
+
+    #[test]
+    fn period_zero_probes_only_after_the_perturbation_fell() {
+        let mut p = perturbed_once(0);
         // while kappa_w^- delta_w^last fails and delta_w^last is retried,
         // the unperturbed matrix is not probed
         for _ in 0..5 {
