@@ -320,7 +320,6 @@ pub fn warm_stages(stages: &[apex_ocp::Stage]) -> &[apex_ocp::Stage] {
     &stages[from..]
 }
 
-/// The quasi-steady-state lap on the reference line as the first guess.
 /// The inertia retry of a stage after its car's simpler relative
 /// ([`apex_ocp::Stage::after_relative`]): apex-ocp's default, unless the
 /// case's `[solver]` sets the retry settings, which then hold in every stage.
@@ -330,6 +329,7 @@ fn after_relative_retry(settings: &Settings) -> Option<InertiaRetry> {
     defaults.after_relative.filter(|_| !own)
 }
 
+/// The quasi-steady-state lap on the reference line as the first guess.
 fn qss_start(prep: &Prepared) -> Result<(Samples, StageReport), String> {
     let clock = Instant::now();
     let pm = PointMass::new(&prep.car).map_err(|e| e.to_string())?;

@@ -89,7 +89,7 @@ fn the_default_homotopy_inserts_the_simpler_relative_only_when_there_is_one() {
         stage_names(&spec(MF, Some(&["qss", "pm", "st-dq"]))),
         ["pm", "st-dq"]
     );
-    // the stage after the relative's solves with its own inertia retry
+    // the stage after the relative solves with its own inertia retry
     assert!(after_relative(&spec("", None)).is_empty());
     assert_eq!(after_relative(&spec(MF, None)), ["st-dq-wide"]);
     let written = ["qss", "pm", "st-dq-simple-wide", "st-dq"];

@@ -4,13 +4,16 @@
 //! Each stage collocates its model on the same mesh (and scheme, but for a
 //! stage that only gives the next model a rough start: with a
 //! Hermite-Simpson scheme the point mass and a car's simpler relative are
-//! solved on the trapezoid, [`HomotopyOptions::rough_stage_scheme`]), starts from
-//! the previous stage's solution ([`Samples`]: kinematics mapped by the new
-//! model's [`guess`](apex_model::VehicleModel::guess), same-named states and
-//! controls copied) and, with the multipliers of rows and bounds that exist
-//! in both problems, warm-starts the interior-point solver at a small
-//! barrier parameter (larger where the start had to guess some of the
-//! model's variables, [`HomotopyOptions::warm_mu_init_guessed`]). Stages
+//! solved on the trapezoid, [`HomotopyOptions::rough_stage_scheme`]),
+//! starts from the previous stage's solution ([`Samples`]: kinematics
+//! mapped by the new model's [`guess`](apex_model::VehicleModel::guess),
+//! same-named states and controls copied) and, with the multipliers of rows
+//! and bounds that exist in both problems, warm-starts the interior-point
+//! solver at a small barrier parameter (larger where the start had to guess
+//! some of the model's variables, [`HomotopyOptions::warm_mu_init_guessed`]).
+//! A stage that takes on a car's nonlinear component after its simpler
+//! relative ([`Stage::after_relative`]) keeps its inertia correction's last
+//! perturbation ([`HomotopyOptions::after_relative`]). Stages
 //! before the last only need to reach that
 //! barrier parameter ([`HomotopyOptions::intermediate_tol`]); the last is
 //! solved to the full tolerance. A stage marked [`Stage::converge`] is
@@ -226,8 +229,9 @@ pub struct HomotopyOptions {
     pub refine_mu_init: f64,
     /// Barrier parameter at which a stage begins whose scheme differs from
     /// the stage before's ([`Stage::scheme`]) and which has all its
-    /// variables (but for a [`Stage::after_relative`]). On Mugello at 5 m the d-q stage continued from its own
-    /// trapezoidal solution took 33 Hermite-Simpson iterations from `1e-9`
+    /// variables (but for a [`Stage::after_relative`]). On Mugello at 5 m
+    /// the d-q stage continued from its own trapezoidal solution took 33
+    /// Hermite-Simpson iterations from `1e-9`
     /// (`1e-10`: 34, `1e-8` and `1e-7`: 38, `1e-6`: 66, `1e-4`: 120):
     /// the two schemes' optima are further apart than the two smoothings'
     /// (docs/performance.md, issue 30).
@@ -252,9 +256,9 @@ pub struct HomotopyOptions {
     /// (default scheme, battery on; -2.2 % / -3.7 % battery off,
     /// trapezoidal -2.4 % / -4.7 %), the same laps; on Mugello 126
     /// iterations instead of 147 (docs/performance.md, "The stage after
-    /// the relative"). The global settings it replaces keep the spec's car
-    /// and the energy-budget cases on Algorithm IC, where this retry costs
-    /// iterations.
+    /// the relative"). Only such a stage: as a global setting the retry
+    /// cost the energy-budget cases iterations (docs/performance.md, "The
+    /// inertia correction's retry"), so the spec's car keeps Algorithm IC.
     pub after_relative: Option<InertiaRetry>,
     /// Symbolic analyses from an earlier homotopy (its
     /// [`LapSolution::analysis`]) for the first stage to reuse if it has
