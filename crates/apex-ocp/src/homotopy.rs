@@ -78,7 +78,8 @@ pub struct Stage {
     /// correction, so it solves with [`HomotopyOptions::after_relative`]
     /// and begins at [`HomotopyOptions::warm_mu_init`] on any scheme (it
     /// solves another problem than the stage before, whose scheme is
-    /// [`HomotopyOptions::rough_stage_scheme`]).
+    /// [`HomotopyOptions::rough_stage_scheme`]). Ignored for the first
+    /// stage of a run (a warm start's, which follows no stage).
     pub after_relative: bool,
 }
 
@@ -387,7 +388,10 @@ pub fn solve_homotopy(
         if let (false, false, Some(tol)) = (last, stage.converge, options.intermediate_tol) {
             settings.tol = settings.tol.max(tol);
         }
-        if let (true, Some(retry)) = (stage.after_relative, options.after_relative) {
+        // (the first stage of a run, e.g. a warm-started member's, follows
+        // no stage)
+        let after_relative = i > 0 && stage.after_relative;
+        if let (true, Some(retry)) = (after_relative, options.after_relative) {
             retry.apply(&mut settings);
         }
         let scheme_changed = previous.as_ref().is_some_and(|(p, _)| p.scheme() != scheme);
@@ -428,7 +432,7 @@ pub fn solve_homotopy(
         if let Some(warm) = warm {
             settings.mu_init = if guessed {
                 options.warm_mu_init_guessed
-            } else if stage.after_relative {
+            } else if after_relative {
                 options.warm_mu_init
             } else if scheme_changed {
                 options.scheme_change_mu_init
