@@ -98,6 +98,20 @@ fn models(c: &mut Criterion) {
         let st = SingleTrack::new(&apex_model::registry::resolve(name, &car).unwrap().1).unwrap();
         bench_model(c, name, &st, Some(&st));
     }
+    // the lap bench's Magic Formula car (the linear tyre's cornering stiffness)
+    let mut mf = apex_model::registry::resolve("st-dq-battery", &car)
+        .unwrap()
+        .1;
+    let tyre = apex_model::components::MagicFormulaTyre {
+        stiffness_factor: 14.65,
+        shape_factor: 1.3,
+        curvature_factor: 0.0,
+        friction_coefficient: 1.05,
+    };
+    mf.tyres.front = Box::new(tyre.clone());
+    mf.tyres.rear = Box::new(tyre);
+    let st = SingleTrack::new(&mf).unwrap();
+    bench_model(c, "st-dq-battery-mf", &st, Some(&st));
 }
 
 /// The single-track Hessian's blocks on their own (where the time goes):
