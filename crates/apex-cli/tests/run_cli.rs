@@ -85,6 +85,24 @@ fn a_missing_manifest_is_named() {
 }
 
 #[test]
+fn a_bad_component_field_in_car_overrides_names_its_line() {
+    // the real runner checks every case's car before it solves any
+    let s = Scratch::new("car-field");
+    let text = format!(
+        "{MANIFEST}\n[car.tyres.front]\ntype = \"MagicFormula\"\nstiffness_factor = \"x\"\n"
+    );
+    let dir = s.manifest(&text);
+    let o = apex(&["run", "m.toml"], dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("m.toml:19:1: car.tyres.front.stiffness_factor: case `baseline`: invalid type: string \"x\", expected f64"),
+        "{e}"
+    );
+    assert!(!dir.join("results").exists());
+}
+
+#[test]
 fn a_bad_manifest_names_file_line_and_field() {
     let s = Scratch::new("bad");
     let dir = s.manifest(&MANIFEST.replace("ds_m = 20.0", "ds_m = -20.0"));

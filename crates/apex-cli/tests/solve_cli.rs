@@ -186,8 +186,13 @@ fn a_bad_vehicle_file_is_named_with_its_line_and_table() {
     for (text, line, expected) in [
         (
             "[chassis]\nmass_kg = 1100.0\n\n[tyres.front]\ntype = \"MagicFormula\"\nstiffnes_factor = 14.0\n",
+            "line 6",
+            "`tyres.front.stiffnes_factor` (MagicFormula): unknown field `stiffnes_factor`, expected one of `stiffness_factor`",
+        ),
+        (
+            "[tyres.rear]\ntype = \"MagicFormula\"\nshape_factor = 1.3\nstiffness_factor = \"stiff\"\n",
             "line 4",
-            "expected one of `stiffness_factor`",
+            "`tyres.rear.stiffness_factor` (MagicFormula): invalid type: string \"stiff\", expected f64",
         ),
         ("[chassis]\nmass_kg = \"heavy\"\n", "line 2", "expected f64"),
     ] {

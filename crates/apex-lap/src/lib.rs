@@ -125,9 +125,13 @@ pub fn default_car_table() -> toml::Table {
 pub fn car_from_overrides(overrides: &toml::Table) -> Result<Car, LapError> {
     let mut table = default_car_table();
     apply_overrides(&mut table, overrides, "car")?;
-    let car: Car = table
-        .try_into()
-        .map_err(|e: toml::de::Error| LapError::invalid("car", e.message().to_string()))?;
+    let car: Car = table.clone().try_into().map_err(|e: toml::de::Error| {
+        // a component table's error names no field: find the one at fault
+        match apex_model::locate::failing_field(&table) {
+            Some((field, message)) => LapError::invalid(format!("car.{field}"), message),
+            None => LapError::invalid("car", e.message().trim().to_string()),
+        }
+    })?;
     car.validate()
         .map_err(|e| LapError::invalid("car", e.to_string()))?;
     Ok(car)

@@ -30,6 +30,23 @@ pub enum ModelError {
         /// The TOML error (with line and column).
         error: toml::de::Error,
     },
+    /// A field of a car description's component table could not be read:
+    /// [`crate::locate`] found it where toml pointed at the table only.
+    #[error(
+        "car description{}, line {}, column {}: `{}`{}: {}",
+        origin.as_ref().map(|p| format!(" {p}")).unwrap_or_default(),
+        at.line,
+        at.column,
+        at.field,
+        at.variant.as_ref().map(|v| format!(" ({v})")).unwrap_or_default(),
+        at.message
+    )]
+    Field {
+        /// The file, when read from one.
+        origin: Option<String>,
+        /// The field, its position and what is wrong.
+        at: crate::locate::FieldError,
+    },
     /// A car could not be written as TOML.
     #[error("writing the car as TOML: {0}")]
     Serialize(#[from] toml::ser::Error),

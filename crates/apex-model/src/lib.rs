@@ -81,6 +81,7 @@ pub mod dual;
 pub mod error;
 pub mod hyperdual;
 pub mod kinematics;
+pub mod locate;
 pub mod open;
 pub mod params;
 pub mod point_mass;

@@ -258,9 +258,15 @@ impl Car {
                     .ok()
                     .and_then(|mut table| {
                         Self::fill_variant_tags(&mut table);
-                        table.try_into().ok()
+                        table.try_into::<Car>().ok()
                     });
-                typed.ok_or(ModelError::Parse { origin, error })?
+                let Some(car) = typed else {
+                    return Err(match crate::locate::field_error(text, &error) {
+                        Some(at) => ModelError::Field { origin, at },
+                        None => ModelError::Parse { origin, error },
+                    });
+                };
+                car
             }
         };
         car.validate()?;

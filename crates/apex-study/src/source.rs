@@ -49,16 +49,7 @@ impl Source {
 
     /// 1-based line and column (in characters) of a byte offset.
     pub(crate) fn line_col(&self, offset: usize) -> (usize, usize) {
-        let offset = offset.min(self.text.len());
-        let before = &self.text[..floor_char_boundary(&self.text, offset)];
-        let line = before.matches('\n').count() + 1;
-        let col = before
-            .rsplit_once('\n')
-            .map_or(before, |(_, tail)| tail)
-            .chars()
-            .count()
-            + 1;
-        (line, col)
+        apex_model::locate::line_col(&self.text, offset)
     }
 
     /// Byte span of the key (or, for an index, the value) a path ends at.
@@ -196,13 +187,6 @@ impl Source {
             message: e.message().trim().to_string(),
         }
     }
-}
-
-fn floor_char_boundary(s: &str, mut i: usize) -> usize {
-    while i > 0 && !s.is_char_boundary(i) {
-        i -= 1;
-    }
-    i
 }
 
 fn contains(span: &Range<usize>, offset: usize) -> bool {
