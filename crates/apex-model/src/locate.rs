@@ -84,7 +84,7 @@ fn first_failing(
                 }
                 // A table whose own `type` fails is the field at fault.
                 match reads(path, around, &inner) {
-                    Err(message) if sub.contains_key("type") => {
+                    Err(message) if sub.contains_key("type") && about_the_key(&message) => {
                         path.push("type".into());
                         Some((path.clone(), message))
                     }
@@ -96,6 +96,7 @@ fn first_failing(
                 inner.insert(key.clone(), leaf.clone());
                 reads(&path[..path.len() - 1], around, &inner)
                     .err()
+                    .filter(|m| about_the_key(m))
                     .map(|message| (path.clone(), message))
             }
         };
@@ -105,6 +106,13 @@ fn first_failing(
         path.pop();
     }
     None
+}
+
+/// Whether a key's failure alone is about that key: a variant with fields
+/// that have no default (another crate's) fails every lone key with
+/// "missing field", which says nothing of the key tried.
+fn about_the_key(message: &str) -> bool {
+    !message.starts_with("missing field")
 }
 
 /// `around` with the table at `path` set to `inner` (the `type`s so far).

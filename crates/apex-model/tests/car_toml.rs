@@ -303,3 +303,46 @@ fn model_choice_by_name() {
     );
     assert!(m.controls().iter().all(|v| v.name != "j_b_mps3"));
 }
+
+/// An inverter from another crate whose fields have no defaults.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StrictInverter {
+    efficiency: f64,
+    loss_w: f64,
+}
+
+impl apex_model::InverterModel for StrictInverter {
+    fn output<S: apex_model::Scalar>(&self, p_dc: S, _eps: f64) -> S {
+        p_dc * self.efficiency - self.loss_w
+    }
+    fn nominal_efficiency(&self) -> f64 {
+        self.efficiency
+    }
+}
+
+#[apex_model::typetag::serde(name = "Strict")]
+impl apex_model::InverterSpec for StrictInverter {
+    fn build(&self) -> apex_model::Inverter {
+        apex_model::Inverter::new(self.clone())
+    }
+    fn validate(&self, _section: &str) -> Result<(), ModelError> {
+        Ok(())
+    }
+    apex_model::spec_common!(InverterSpec);
+}
+
+#[test]
+fn a_component_field_is_located_only_when_it_fails_alone() {
+    // the field at fault, with its own line
+    let e = err_of("[inverter]\ntype = \"Strict\"\nefficiency = 0.9\nloss_w = \"x\"\n");
+    assert!(
+        e.contains("line 4") && e.contains("`inverter.loss_w` (Strict)"),
+        "{e}"
+    );
+    // a variant without defaults fails every lone key with "missing field":
+    // the missing field is reported, not the first key tried
+    let e = err_of("[inverter]\ntype = \"Strict\"\nefficiency = 0.9\n");
+    assert!(e.contains("missing field `loss_w`"), "{e}");
+    assert!(!e.contains("`inverter.efficiency`"), "{e}");
+}
