@@ -29,18 +29,19 @@ pub struct FieldError {
     pub message: String,
 }
 
-/// The field behind `error` when toml located it only at a table's header;
-/// `None` when toml's own location is already the field's (or the file has
-/// no key that fails on its own).
+/// The field behind `error` when toml located it elsewhere (a table's
+/// header, an inline table, a dotted key's first part); `None` when toml's
+/// own location is already the field's (or the file has no key that fails
+/// on its own).
 pub(crate) fn field_error(text: &str, error: &toml::de::Error) -> Option<FieldError> {
-    let span = error.span()?;
-    if !text.get(span.start..)?.starts_with('[') {
-        return None;
-    }
+    let at = error.span()?.start;
     let table: toml::Table = toml::from_str(text).ok()?;
     let (path, message) = first_failing(&table, &mut Vec::new(), &toml::Table::new())?;
-    let key_span = key_span(text, &path)?;
-    let (line, column) = line_col(text, key_span.start);
+    let (key, value) = field_spans(text, &path)?;
+    if (key.start..value.end.max(key.end)).contains(&at) {
+        return None;
+    }
+    let (line, column) = line_col(text, key.start);
     let variant = lookup(&table, &path[..path.len() - 1])
         .and_then(|t| t.get("type"))
         .and_then(|v| v.as_str())
@@ -159,22 +160,19 @@ fn lookup<'a>(table: &'a toml::Table, path: &[String]) -> Option<&'a toml::Table
         .try_fold(table, |t, key| t.get(key).and_then(|v| v.as_table()))
 }
 
-/// Byte span of the key at `path` in the text.
-fn key_span(text: &str, path: &[String]) -> Option<Range<usize>> {
+/// Byte spans of the key at `path` in the text and of its value.
+fn field_spans(text: &str, path: &[String]) -> Option<(Range<usize>, Range<usize>)> {
     let doc = DeTable::parse(text).ok()?;
     let mut table = doc.get_ref();
-    let mut span = None;
-    for (i, key) in path.iter().enumerate() {
+    let mut spans = None;
+    for key in path {
         let (k, v) = table.iter().find(|(k, _)| k.get_ref() == key)?;
-        span = Some(k.span());
-        if i + 1 < path.len() {
-            let DeValue::Table(t) = v.get_ref() else {
-                return None;
-            };
+        spans = Some((k.span(), v.span()));
+        if let DeValue::Table(t) = v.get_ref() {
             table = t;
         }
     }
-    span
+    spans
 }
 
 /// 1-based line and column (in characters) of a byte offset into `text`
@@ -251,6 +249,18 @@ mod tests {
             failing_field(&toml::Table::try_from(Car::default()).unwrap()),
             None
         );
+    }
+
+    #[test]
+    fn inline_tables_and_dotted_keys_are_searched() {
+        let text = "tyres.front = { type = \"MagicFormula\", stiffness_factor = \"x\" }\n";
+        let e = located(text).expect("located");
+        assert_eq!(e.field, "tyres.front.stiffness_factor");
+        assert_eq!((e.line, e.column), (1, 40));
+        let text = "[tyres]\nfront.type = \"MagicFormula\"\nfront.stiffness_factor = \"x\"\n";
+        let e = located(text).expect("located");
+        assert_eq!(e.field, "tyres.front.stiffness_factor");
+        assert_eq!((e.line, e.column), (3, 7));
     }
 
     #[test]
