@@ -169,7 +169,13 @@ impl MagicFormulaTyre {
     /// `F / (mu N) = sin(C atan(B a - E (B a - atan(B a))))`.
     fn shape<S: Scalar>(&self, slip: S) -> S {
         let bx = slip * self.stiffness_factor;
-        let phase = bx - (bx - bx.atan()) * self.curvature_factor;
+        // `E = 0` (a common fit, and the default) needs no inner `atan`: the
+        // phase is `B a` exactly.
+        let phase = if self.curvature_factor == 0.0 {
+            bx
+        } else {
+            bx - (bx - bx.atan()) * self.curvature_factor
+        };
         (phase.atan() * self.shape_factor).sin()
     }
 

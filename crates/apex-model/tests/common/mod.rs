@@ -58,6 +58,14 @@ pub fn variants() -> Vec<(String, Box<dyn VehicleModel>)> {
         "st-dq magic formula".into(),
         apex_model::registry::build("st-dq", &mf).unwrap(),
     ));
+    // the Magic Formula's defaults (`E = 0`: the phase without its inner `atan`)
+    let mut mf0 = mf.clone();
+    mf0.tyres.front = Box::new(MagicFormulaTyre::default());
+    mf0.tyres.rear = Box::new(MagicFormulaTyre::default());
+    out.push((
+        "st-dq magic formula, E = 0".into(),
+        apex_model::registry::build("st-dq", &mf0).unwrap(),
+    ));
     // load-sensitive tyres (the grip load in the friction ellipse)
     let mut ls = mf.clone();
     let t = LoadSensitiveTyre {
