@@ -161,22 +161,21 @@ impl MagicFormulaTyre {
         check::positive(section, "friction_coefficient", self.friction_coefficient)
     }
 
-    fn phase(&self, slip: f64) -> f64 {
-        let bx = self.stiffness_factor * slip;
-        bx - self.curvature_factor * (bx - bx.atan())
+    /// `B a - E (B a - atan(B a))`.
+    fn phase<S: Scalar>(&self, slip: S) -> S {
+        let bx = slip * self.stiffness_factor;
+        // `E = 0` (a common fit, and the default) needs no inner `atan`: the
+        // phase is `B a` exactly.
+        if self.curvature_factor == 0.0 {
+            bx
+        } else {
+            bx - (bx - bx.atan()) * self.curvature_factor
+        }
     }
 
     /// `F / (mu N) = sin(C atan(B a - E (B a - atan(B a))))`.
     fn shape<S: Scalar>(&self, slip: S) -> S {
-        let bx = slip * self.stiffness_factor;
-        // `E = 0` (a common fit, and the default) needs no inner `atan`: the
-        // phase is `B a` exactly.
-        let phase = if self.curvature_factor == 0.0 {
-            bx
-        } else {
-            bx - (bx - bx.atan()) * self.curvature_factor
-        };
-        (phase.atan() * self.shape_factor).sin()
+        (self.phase(slip).atan() * self.shape_factor).sin()
     }
 
     /// The linear tyre with this one's cornering stiffness and friction:
