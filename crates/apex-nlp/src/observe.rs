@@ -275,7 +275,7 @@ impl<W: Write + Send> Observer for Printer<W> {
                 self.out,
                 "  time {:.3} s: functions {:.3} s (f {} / g {} / grad {} / jac {} / hess {} calls), \
                  linear algebra {:.3} s ({} factorisations {:.3} s, {} solves {:.3} s, {} residuals {:.3} s, \
-                 symbolic {:.3} s{})",
+                 symbolic {:.3} s{}){}",
                 st.total_time.as_secs_f64(),
                 st.function_time().as_secs_f64(),
                 st.objective.count,
@@ -291,7 +291,11 @@ impl<W: Write + Send> Observer for Printer<W> {
                 st.residual.count,
                 st.residual.time.as_secs_f64(),
                 st.symbolic.time.as_secs_f64(),
-                if st.analysis_reused { ", reused" } else { "" }
+                if st.analysis_reused { ", reused" } else { "" },
+                match st.rank_one_corrections {
+                    0 => String::new(),
+                    k => format!(", {k} rank-one corrections"),
+                }
             );
             if s.status == Status::LocallyInfeasible {
                 let _ = writeln!(self.out, "  the problem appears to be locally infeasible");

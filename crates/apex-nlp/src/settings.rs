@@ -276,6 +276,17 @@ pub struct Settings {
     /// perturbation tried is `kappa_w^- delta_w^last` (IC-4). Default `1/3`
     /// (IPOPT's `perturb_dec_fact`).
     pub reg_hessian_perturbation_decrease: f64,
+    /// A factorisation with exactly one negative eigenvalue too many is
+    /// used with a rank-one Hessian correction along its direction of
+    /// negative curvature, found by a Krylov search of up to this many
+    /// solves, instead of a larger `delta_w` (`0`: off, Algorithm IC; see
+    /// the module `kkt::rank_one`). The correction is exact in inertia
+    /// (matrix determinant lemma); when the search finds no direction, the
+    /// perturbation grows as before. Default `0`: apex-ocp's homotopy
+    /// turns it on where a stage takes on a nonlinear component
+    /// (`apex_ocp::InertiaRetry::PERSISTENT`; docs/performance.md, "The
+    /// rank-one correction").
+    pub reg_rank_one_solves: u32,
 
     // ---------------------------------------------------------------- linear solver
     /// Threads of the sparse factorisation: `1` = sequential (right for
@@ -444,6 +455,7 @@ impl Default for Settings {
             reg_unperturbed_trial_period: 2,
             reg_retry_last_perturbation: false,
             reg_hessian_perturbation_decrease: 1.0 / 3.0,
+            reg_rank_one_solves: 0,
             linsolve_threads: 0,
             active_wait: true,
             linsolve_mode: FactorMode::Auto,
@@ -674,6 +686,11 @@ impl Settings {
                 && self.reg_hessian_perturbation_decrease <= 1.0,
             "reg_hessian_perturbation_decrease",
             "must lie in (0, 1]",
+        )?;
+        check(
+            self.reg_rank_one_solves <= 32,
+            "reg_rank_one_solves",
+            "must be at most 32 (each is a triangular solve)",
         )?;
         check(
             nonneg(self.reg_neg_curv_test_tol),

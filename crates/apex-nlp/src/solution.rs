@@ -50,6 +50,10 @@ pub struct Statistics {
     pub residual: CallStats,
     /// Number of iterations spent in the restoration phase.
     pub restoration_iterations: u32,
+    /// Steps taken with the rank-one Hessian correction
+    /// ([`crate::Settings::reg_rank_one_solves`]) instead of a larger
+    /// `delta_w`.
+    pub rank_one_corrections: u32,
 }
 
 impl Statistics {

@@ -104,6 +104,34 @@ pub(crate) fn direction(ctx: &mut Context<'_>, ph: &mut Phase) -> bool {
                     }
                 }
             }
+            Ok(inertia)
+                if inertia.negative == m + 1
+                    && inertia.positive + 1 == n
+                    && ctx.s.reg_rank_one_solves > 0
+                    && ph.pd.correct_rank_one(
+                        &mut ctx.kkt,
+                        &ph.lay,
+                        ctx.s.reg_rank_one_solves,
+                        &mut ctx.la,
+                    ) =>
+            {
+                if ctx.s.print_level >= 3 {
+                    println!("  wrong inertia {inertia:?} dw={dw:.1e}: rank-one correction");
+                }
+                match solve_direction(ctx, ph) {
+                    Ok(()) => {
+                        ph.perturb.accept(dw);
+                        ctx.la.rank_one_corrections += 1;
+                        return true;
+                    }
+                    Err(PoorSolve(ratio)) => {
+                        if ctx.s.print_level >= 3 {
+                            println!("  poor solve with the rank-one correction ({ratio:.2e})");
+                        }
+                        ph.perturb.for_wrong_inertia(dw, dc)
+                    }
+                }
+            }
             Ok(inertia) if inertia.negative > m => {
                 if ctx.s.reg_neg_curv_test_tol > 0.0 && curvature_ok(ctx, ph, dw, dc) {
                     ph.perturb.accept(dw);

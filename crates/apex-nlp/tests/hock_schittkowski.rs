@@ -183,3 +183,34 @@ fn a_loose_tolerance_ends_converged_not_stalled() {
         .collect();
     assert!(stalled.is_empty(), "{}", stalled.join("\n"));
 }
+
+#[test]
+fn hock_schittkowski_rank_one_correction() {
+    // The rank-one correction of a factorisation with one negative
+    // eigenvalue too many (the setting apex-ocp's homotopy turns on after
+    // a component's simpler relative): every problem the default settings
+    // solve still solves, and the correction is used on some.
+    let mut settings = Settings::default();
+    settings.reg_rank_one_solves = 3;
+    let mut used = Vec::new();
+    let mut unexpected = Vec::new();
+    for p in hs::all() {
+        let sol = solve(&p, &settings).expect("setup");
+        let ok = sol.status.is_converged()
+            && (sol.objective - p.optimal_objective).abs()
+                <= 1e-6 * p.optimal_objective.abs().max(1.0);
+        let known = KNOWN_FAILURES.iter().any(|(n, _)| *n == p.number);
+        if !ok && !known {
+            unexpected.push(format!(
+                "HS{:03} failed: {:?}, f = {:e} vs f* = {:e}",
+                p.number, sol.status, sol.objective, p.optimal_objective
+            ));
+        }
+        if sol.stats.rank_one_corrections > 0 {
+            used.push(p.number);
+        }
+    }
+    println!("rank-one corrections used on HS{used:03?}");
+    assert!(unexpected.is_empty(), "{}", unexpected.join("\n"));
+    assert!(!used.is_empty(), "the correction was never used");
+}

@@ -98,14 +98,17 @@ impl Stage {
 
 /// The inertia correction's retry settings, which a stage may set apart
 /// from the rest ([`Stage::after_relative`]): the solver's
-/// [`Settings::reg_unperturbed_trial_period`] and
-/// [`Settings::reg_retry_last_perturbation`].
+/// [`Settings::reg_unperturbed_trial_period`],
+/// [`Settings::reg_retry_last_perturbation`] and
+/// [`Settings::reg_rank_one_solves`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct InertiaRetry {
     /// [`Settings::reg_unperturbed_trial_period`].
     pub unperturbed_trial_period: u32,
     /// [`Settings::reg_retry_last_perturbation`].
     pub retry_last_perturbation: bool,
+    /// [`Settings::reg_rank_one_solves`].
+    pub rank_one_solves: u32,
 }
 
 impl InertiaRetry {
@@ -113,10 +116,13 @@ impl InertiaRetry {
     /// matrix again in the stage (a period longer than any stage), and
     /// retry the last perturbation before growing it: the smallest
     /// perturbation known to work, one factorisation more only when it
-    /// fails.
+    /// fails. A factorisation with one negative eigenvalue too many is
+    /// first corrected by a rank-one term found in three solves
+    /// (docs/performance.md, "The rank-one correction").
     pub const PERSISTENT: Self = Self {
         unperturbed_trial_period: u32::MAX,
         retry_last_perturbation: true,
+        rank_one_solves: 3,
     };
 
     /// The retry settings of `settings`.
@@ -124,12 +130,14 @@ impl InertiaRetry {
         Self {
             unperturbed_trial_period: settings.reg_unperturbed_trial_period,
             retry_last_perturbation: settings.reg_retry_last_perturbation,
+            rank_one_solves: settings.reg_rank_one_solves,
         }
     }
 
     fn apply(self, settings: &mut Settings) {
         settings.reg_unperturbed_trial_period = self.unperturbed_trial_period;
         settings.reg_retry_last_perturbation = self.retry_last_perturbation;
+        settings.reg_rank_one_solves = self.rank_one_solves;
     }
 }
 

@@ -86,6 +86,7 @@
 pub(crate) mod cache;
 pub(crate) mod inertia;
 pub(crate) mod pd;
+pub(crate) mod rank_one;
 
 use std::sync::Arc;
 use std::time::Instant;

@@ -8,6 +8,7 @@
 use std::time::Instant;
 
 use super::Kkt;
+use super::rank_one::RankOne;
 use crate::layout::{Iterate, Layout};
 use crate::linsolve::{FactorError, Inertia};
 use crate::solution::Statistics;
@@ -49,6 +50,9 @@ pub(crate) struct PdSystem {
     pub last_ratio: f64,
     /// `W dx` buffer of the curvature test.
     wx: Vec<f64>,
+    /// The rank-one correction of the current factorisation, if any
+    /// ([`PdSystem::correct_rank_one`]).
+    rank_one: RankOne,
 }
 
 impl PdSystem {
@@ -68,7 +72,30 @@ impl PdSystem {
             corr: Iterate::zeros(lay),
             last_ratio: 0.0,
             wx: vec![0.0; lay.n],
+            rank_one: RankOne::default(),
         }
+    }
+
+    /// For a factorisation with one negative eigenvalue too many: searches
+    /// with up to `solves` solves for the rank-one Hessian correction that
+    /// gives the matrix the right inertia ([`super::rank_one`]); the
+    /// solves and products that follow use it, until the next
+    /// factorisation. Whether one was found.
+    pub fn correct_rank_one(
+        &mut self,
+        kkt: &mut Kkt,
+        lay: &Layout,
+        solves: u32,
+        stats: &mut Statistics,
+    ) -> bool {
+        self.rank_one
+            .search(
+                |x| kkt.solve(x, stats),
+                lay.n,
+                lay.n + lay.m,
+                solves as usize,
+            )
+            .is_some()
     }
 
     /// Curvature of the primal part of `sol`: `(d^T (W + Sigma + dw I) d,
@@ -159,6 +186,7 @@ impl PdSystem {
         dc: f64,
         stats: &mut Statistics,
     ) -> Result<Inertia, FactorError> {
+        self.rank_one.clear();
         if let Some((hess, jac)) = values {
             kkt.assemble(hess, jac);
         }
@@ -241,6 +269,7 @@ impl PdSystem {
             self.red[n + lay.aux_row[k]] -= lay.aux_sign[k] * self.rhat_w[n + k] / self.d_aux[k];
         }
         kkt.solve(&mut self.red, stats);
+        self.rank_one.correct_solve(&mut self.red);
         sol.w[..n].copy_from_slice(&self.red[..n]);
         sol.y.copy_from_slice(&self.red[n..]);
         for k in 0..lay.na {
@@ -298,6 +327,7 @@ impl PdSystem {
                 w[j] += v.zu[k];
             }
             kkt.jac_t_mv(jac, &v.y, &mut w[..n]);
+            self.rank_one.add_product(&v.w[..n], &mut w[..n]);
         };
         let mut constraint_and_bound_rows = || {
             for i in 0..lay.m {
