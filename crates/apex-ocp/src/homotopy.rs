@@ -265,7 +265,10 @@ pub struct HomotopyOptions {
     /// (default scheme, battery on; -2.2 % / -3.7 % battery off,
     /// trapezoidal -2.4 % / -4.7 %), the same laps; on Mugello 126
     /// iterations instead of 147 (docs/performance.md, "The stage after
-    /// the relative"). Only such a stage: as a global setting the retry
+    /// the relative"); its rank-one correction took 3-9 % fewer
+    /// iterations and 9-17 % fewer factorisations more (both schemes,
+    /// battery on and off; Mugello 117 instead of 130, "The rank-one
+    /// correction"). Only such a stage: as a global setting the retry
     /// cost the energy-budget cases iterations (docs/performance.md, "The
     /// inertia correction's retry"), so the spec's car keeps Algorithm IC.
     pub after_relative: Option<InertiaRetry>,

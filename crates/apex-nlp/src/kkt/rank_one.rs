@@ -42,8 +42,12 @@ pub(crate) struct RankOne {
     sigma: f64,
     denom: f64,
     active: bool,
-    /// The last direction found (the next search's start), if any.
+    /// The last direction found (the next search's start), if any; the
+    /// search's running vector.
     start: Vec<f64>,
+    /// `Q^T P Q` and its eigenvectors (`k x k`).
+    t: Vec<f64>,
+    v: Vec<f64>,
 }
 
 impl RankOne {
@@ -73,11 +77,11 @@ impl RankOne {
         self.u.resize(n, 0.0);
         self.w.resize(dim, 0.0);
         // The start: the last direction, else all ones.
-        let mut next = if self.start.len() == n {
-            self.start.clone()
-        } else {
-            vec![1.0; n]
-        };
+        if self.start.len() != n {
+            self.start.clear();
+            self.start.resize(n, 1.0);
+        }
+        let next = &mut self.start;
         let mut size = 0;
         for j in 0..k {
             // Orthonormal against the basis so far (twice: Gram-Schmidt
@@ -85,18 +89,18 @@ impl RankOne {
             for _ in 0..2 {
                 for i in 0..j {
                     let qi = &self.q[i * n..(i + 1) * n];
-                    let c = dot(qi, &next);
+                    let c = dot(qi, next);
                     for (a, b) in next.iter_mut().zip(qi) {
                         *a -= c * b;
                     }
                 }
             }
-            let norm = dot(&next, &next).sqrt();
+            let norm = dot(next, next).sqrt();
             if norm.is_nan() || norm <= 1e-12 {
                 break;
             }
             let x = &mut self.x[j * dim..(j + 1) * dim];
-            for (xi, a) in x[..n].iter_mut().zip(&next) {
+            for (xi, a) in x[..n].iter_mut().zip(next.iter()) {
                 *xi = a / norm;
             }
             x[n..].fill(0.0);
@@ -109,7 +113,9 @@ impl RankOne {
             return None;
         }
         // T = Q^T P Q (symmetrised), its most negative eigenpair.
-        let mut t = vec![0.0; size * size];
+        let t = &mut self.t;
+        t.clear();
+        t.resize(size * size, 0.0);
         for i in 0..size {
             for j in 0..size {
                 let qi = &self.q[i * n..(i + 1) * n];
@@ -119,14 +125,16 @@ impl RankOne {
                 t[i * size + j] = 0.5 * (dot(qi, pj) + dot(qj, pi));
             }
         }
-        let (theta, s) = most_negative_eigenpair(&mut t, size);
+        self.v.resize(size * size, 0.0);
+        let (theta, best) = most_negative_eigenpair(t, size, &mut self.v);
         if theta.is_nan() || theta >= 0.0 {
-            self.start = next;
+            // (the next search starts from this one's last vector)
             return None;
         }
         self.u.fill(0.0);
         self.w.fill(0.0);
-        for (j, &c) in s.iter().enumerate() {
+        for j in 0..size {
+            let c = self.v[j * size + best];
             let qj = &self.q[j * n..(j + 1) * n];
             for (a, b) in self.u.iter_mut().zip(qj) {
                 *a += c * b;
@@ -177,21 +185,21 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The smallest eigenvalue of the symmetric `k x k` matrix `t` (row-major,
-/// destroyed) and its unit eigenvector.
-fn most_negative_eigenpair(t: &mut [f64], k: usize) -> (f64, Vec<f64>) {
-    let v = jacobi_eigen(t, k);
+/// destroyed) and the column of `v` (`k x k`, overwritten with the
+/// eigenvectors) that holds its unit eigenvector.
+fn most_negative_eigenpair(t: &mut [f64], k: usize, v: &mut [f64]) -> (f64, usize) {
+    jacobi_eigen(t, k, v);
     let best = (0..k)
         .min_by(|&a, &b| t[a * k + a].total_cmp(&t[b * k + b]))
         .expect("k > 0");
-    let vec = (0..k).map(|r| v[r * k + best]).collect();
-    (t[best * k + best], vec)
+    (t[best * k + best], best)
 }
 
 /// Cyclic Jacobi rotations of the symmetric `k x k` matrix `t` (row-major):
-/// its eigenvalues are left on the diagonal, the eigenvectors (columns) are
-/// returned.
-fn jacobi_eigen(t: &mut [f64], k: usize) -> Vec<f64> {
-    let mut v = vec![0.0; k * k];
+/// its eigenvalues are left on the diagonal, the eigenvectors (columns) in
+/// `v`.
+fn jacobi_eigen(t: &mut [f64], k: usize, v: &mut [f64]) {
+    v.fill(0.0);
     for i in 0..k {
         v[i * k + i] = 1.0;
     }
@@ -233,7 +241,6 @@ fn jacobi_eigen(t: &mut [f64], k: usize) -> Vec<f64> {
             }
         }
     }
-    v
 }
 
 #[cfg(test)]
@@ -245,7 +252,9 @@ mod tests {
         // [[2, 1, 0], [1, -3, 1], [0, 1, 4]]
         let a = [2.0, 1.0, 0.0, 1.0, -3.0, 1.0, 0.0, 1.0, 4.0];
         let mut t = a;
-        let (lam, v) = most_negative_eigenpair(&mut t, 3);
+        let mut vs = [0.0; 9];
+        let (lam, best) = most_negative_eigenpair(&mut t, 3, &mut vs);
+        let v: Vec<f64> = (0..3).map(|r| vs[r * 3 + best]).collect();
         // A v = lambda v, |v| = 1
         for i in 0..3 {
             let av: f64 = (0..3).map(|j| a[i * 3 + j] * v[j]).sum();
@@ -289,7 +298,7 @@ mod tests {
 
     fn inertia(a: &[f64], k: usize) -> (usize, usize) {
         let mut t = a.to_vec();
-        jacobi_eigen(&mut t, k);
+        jacobi_eigen(&mut t, k, &mut vec![0.0; k * k]);
         let pos = (0..k).filter(|&i| t[i * k + i] > 0.0).count();
         let neg = (0..k).filter(|&i| t[i * k + i] < 0.0).count();
         (pos, neg)
