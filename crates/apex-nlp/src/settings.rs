@@ -278,14 +278,14 @@ pub struct Settings {
     pub reg_hessian_perturbation_decrease: f64,
     /// A factorisation with exactly one negative eigenvalue too many is
     /// used with a rank-one Hessian correction along its direction of
-    /// negative curvature, found by a Krylov search of up to this many
-    /// solves, instead of a larger `delta_w` (`0`: off, Algorithm IC; see
-    /// the module `kkt::rank_one`). The correction is exact in inertia
-    /// (matrix determinant lemma); when the search finds no direction, the
-    /// perturbation grows as before. Default `0`: apex-ocp's homotopy
-    /// turns it on where a stage takes on a nonlinear component
-    /// (`apex_ocp::InertiaRetry::PERSISTENT`; docs/performance.md, "The
-    /// rank-one correction").
+    /// negative curvature, found by a Krylov search of this many solves
+    /// (three times as many when these find none), instead of a larger
+    /// `delta_w` (`0`: off, Algorithm IC; see the module `kkt::rank_one`).
+    /// The correction is exact in inertia (matrix determinant lemma); when
+    /// the search finds no direction, the perturbation grows as before.
+    /// Default `0`: apex-ocp's homotopy turns it on where a stage takes on
+    /// a nonlinear component (`apex_ocp::InertiaRetry::PERSISTENT`;
+    /// docs/performance.md, "The rank-one correction").
     pub reg_rank_one_solves: u32,
 
     // ---------------------------------------------------------------- linear solver

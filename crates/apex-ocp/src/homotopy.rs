@@ -117,8 +117,9 @@ impl InertiaRetry {
     /// retry the last perturbation before growing it: the smallest
     /// perturbation known to work, one factorisation more only when it
     /// fails. A factorisation with one negative eigenvalue too many is
-    /// first corrected by a rank-one term found in three solves
-    /// (docs/performance.md, "The rank-one correction").
+    /// first corrected by a rank-one term found in three solves, nine
+    /// when three find none (docs/performance.md, "The rank-one
+    /// correction").
     pub const PERSISTENT: Self = Self {
         unperturbed_trial_period: u32::MAX,
         retry_last_perturbation: true,

@@ -22,12 +22,20 @@
 //!
 //! `v` comes from a Rayleigh-Ritz search over the Krylov space of `P`, the
 //! primal block of `K^-1`, from the last direction found (the same valley
-//! from one iteration to the next): `k` solves `x_j = K^-1 [q_j; 0]`, the
-//! most negative eigenvalue of `Q^T P Q`, and `w = K^-1 u` as the same
+//! from one iteration to the next): `k` solves `x_j = K^-1 [q_j; 0]` (`3 k`
+//! if `k` find no negative Ritz value), the most negative eigenvalue of
+//! `Q^T P Q`, and `w = K^-1 u` as the same
 //! combination of the `x_j` (no further solve). Solves with `K'` follow
 //! Sherman-Morrison-Woodbury: `K'^-1 r = K^-1 r - w sigma (u^T K^-1 r) /
 //! (1 + sigma gamma)`. Measured in docs/performance.md ("The rank-one
 //! correction").
+
+/// A search that finds no direction in `k` solves goes on in the same
+/// Krylov space to this many times `k`: cheaper than the larger `delta_w`
+/// and its refactorisation that would follow (over the 14 circuits 2-3 %
+/// fewer iterations and 4-7 % fewer factorisations than stopping at `k`;
+/// docs/performance.md, "The rank-one correction").
+const EXTENSION: usize = 3;
 
 /// Workspace and state of the correction (one per primal-dual system).
 #[derive(Clone, Debug, Default)]
@@ -58,9 +66,9 @@ impl RankOne {
     }
 
     /// Searches with `k` calls of `solve` (`x <- K^-1 x` with the factorised
-    /// matrix, `n` primal rows first, `dim` rows in all) for `u` with `u^T
-    /// K^-1 u < 0` and, if one is found, activates the correction and
-    /// returns `gamma`.
+    /// matrix, `n` primal rows first, `dim` rows in all; [`EXTENSION`] times
+    /// as many if these find nothing) for `u` with `u^T K^-1 u < 0` and, if
+    /// one is found, activates the correction and returns `gamma`.
     pub fn search(
         &mut self,
         mut solve: impl FnMut(&mut [f64]),
@@ -72,8 +80,9 @@ impl RankOne {
         if k == 0 || n == 0 {
             return None;
         }
-        self.q.resize(k * n, 0.0);
-        self.x.resize(k * dim, 0.0);
+        let most = EXTENSION * k;
+        self.q.resize(most * n, 0.0);
+        self.x.resize(most * dim, 0.0);
         self.u.resize(n, 0.0);
         self.w.resize(dim, 0.0);
         // The start: the last direction, else all ones.
@@ -81,56 +90,65 @@ impl RankOne {
             self.start.clear();
             self.start.resize(n, 1.0);
         }
-        let next = &mut self.start;
         let mut size = 0;
-        for j in 0..k {
-            // Orthonormal against the basis so far (twice: Gram-Schmidt
-            // loses orthogonality once).
-            for _ in 0..2 {
-                for i in 0..j {
-                    let qi = &self.q[i * n..(i + 1) * n];
-                    let c = dot(qi, next);
-                    for (a, b) in next.iter_mut().zip(qi) {
-                        *a -= c * b;
+        let mut limit = k;
+        let best = loop {
+            let next = &mut self.start;
+            let from = size;
+            for j in from..limit {
+                // Orthonormal against the basis so far (twice: Gram-Schmidt
+                // loses orthogonality once).
+                for _ in 0..2 {
+                    for i in 0..j {
+                        let qi = &self.q[i * n..(i + 1) * n];
+                        let c = dot(qi, next);
+                        for (a, b) in next.iter_mut().zip(qi) {
+                            *a -= c * b;
+                        }
                     }
                 }
+                let norm = dot(next, next).sqrt();
+                if norm.is_nan() || norm <= 1e-12 {
+                    break;
+                }
+                let x = &mut self.x[j * dim..(j + 1) * dim];
+                for (xi, a) in x[..n].iter_mut().zip(next.iter()) {
+                    *xi = a / norm;
+                }
+                x[n..].fill(0.0);
+                self.q[j * n..(j + 1) * n].copy_from_slice(&x[..n]);
+                solve(x);
+                next.copy_from_slice(&x[..n]);
+                size = j + 1;
             }
-            let norm = dot(next, next).sqrt();
-            if norm.is_nan() || norm <= 1e-12 {
-                break;
+            if size == 0 {
+                return None;
             }
-            let x = &mut self.x[j * dim..(j + 1) * dim];
-            for (xi, a) in x[..n].iter_mut().zip(next.iter()) {
-                *xi = a / norm;
+            // T = Q^T P Q (symmetrised), its most negative eigenpair.
+            let t = &mut self.t;
+            t.clear();
+            t.resize(size * size, 0.0);
+            for i in 0..size {
+                for j in 0..size {
+                    let qi = &self.q[i * n..(i + 1) * n];
+                    let qj = &self.q[j * n..(j + 1) * n];
+                    let pi = &self.x[i * dim..i * dim + n];
+                    let pj = &self.x[j * dim..j * dim + n];
+                    t[i * size + j] = 0.5 * (dot(qi, pj) + dot(qj, pi));
+                }
             }
-            x[n..].fill(0.0);
-            self.q[j * n..(j + 1) * n].copy_from_slice(&x[..n]);
-            solve(x);
-            next.copy_from_slice(&x[..n]);
-            size = j + 1;
-        }
-        if size == 0 {
-            return None;
-        }
-        // T = Q^T P Q (symmetrised), its most negative eigenpair.
-        let t = &mut self.t;
-        t.clear();
-        t.resize(size * size, 0.0);
-        for i in 0..size {
-            for j in 0..size {
-                let qi = &self.q[i * n..(i + 1) * n];
-                let qj = &self.q[j * n..(j + 1) * n];
-                let pi = &self.x[i * dim..i * dim + n];
-                let pj = &self.x[j * dim..j * dim + n];
-                t[i * size + j] = 0.5 * (dot(qi, pj) + dot(qj, pi));
+            self.v.resize(size * size, 0.0);
+            let (theta, best) = most_negative_eigenpair(t, size, &mut self.v);
+            if theta < 0.0 {
+                break best;
             }
-        }
-        self.v.resize(size * size, 0.0);
-        let (theta, best) = most_negative_eigenpair(t, size, &mut self.v);
-        if theta.is_nan() || theta >= 0.0 {
-            // (the next search starts from this one's last vector)
-            return None;
-        }
+            if theta.is_nan() || size < limit || limit == most {
+                // (the next search starts from this one's last vector)
+                return None;
+            }
+            // Nothing in `k` solves: the same Krylov space, extended.
+            limit = most;
+        };
         self.u.fill(0.0);
         self.w.fill(0.0);
         for j in 0..size {
@@ -355,5 +373,34 @@ mod tests {
         }
         // The direction is the negative curvature's: mostly (0, 1, 0).
         assert!(r1.u[1].abs() > 0.9, "{:?}", r1.u);
+    }
+
+    #[test]
+    fn a_search_that_finds_nothing_in_k_solves_goes_on() {
+        // K = W = diag(-1, 1, 1, 1, 1, 1) (no constraints): from the start
+        // (all ones) one solve sees the curvature (-1 + 5) / 6 > 0; the
+        // extended Krylov space holds e1 and its eigenvalue -1.
+        let n = 6;
+        let diag = [-1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+        let solve = |x: &mut [f64]| {
+            for (xi, d) in x.iter_mut().zip(&diag) {
+                *xi /= d;
+            }
+        };
+        let mut r1 = RankOne::default();
+        let mut solves = 0;
+        let found = r1.search(
+            |x| {
+                solves += 1;
+                solve(x)
+            },
+            n,
+            n,
+            1,
+        );
+        let gamma = found.expect("a direction in the extended space");
+        assert!((gamma + 1.0).abs() < 1e-12, "gamma of e1: {gamma}");
+        assert_eq!(solves, 2, "the second solve exhausts the Krylov space");
+        assert!((r1.u[0].abs() - 1.0).abs() < 1e-12, "{:?}", r1.u);
     }
 }
