@@ -24,17 +24,17 @@
 //! primal block of `K^-1`, from the last direction found (the same valley
 //! from one iteration to the next): `k` solves `x_j = K^-1 [q_j; 0]` (`3 k`
 //! if `k` find no negative Ritz value), the most negative eigenvalue of
-//! `Q^T P Q`, and `w = K^-1 u` as the same
-//! combination of the `x_j` (no further solve). Solves with `K'` follow
+//! `Q^T P Q`, and `w = K^-1 u` as the same combination of the `x_j` (no
+//! further solve). Solves with `K'` follow
 //! Sherman-Morrison-Woodbury: `K'^-1 r = K^-1 r - w sigma (u^T K^-1 r) /
 //! (1 + sigma gamma)`. Measured in docs/performance.md ("The rank-one
 //! correction").
 
 /// A search that finds no direction in `k` solves goes on in the same
 /// Krylov space to this many times `k`: cheaper than the larger `delta_w`
-/// and its refactorisation that would follow (over the 14 circuits 2-3 %
-/// fewer iterations and 4-7 % fewer factorisations than stopping at `k`;
-/// docs/performance.md, "The rank-one correction").
+/// and its refactorisation that would follow (56 Magic Formula solves:
+/// 0.6-3.3 % fewer iterations and 4.0-6.6 % fewer factorisations than
+/// stopping at `k`; docs/performance.md, "The rank-one correction").
 const EXTENSION: usize = 3;
 
 /// Workspace and state of the correction (one per primal-dual system).
@@ -90,55 +90,13 @@ impl RankOne {
             self.start.clear();
             self.start.resize(n, 1.0);
         }
-        let mut size = 0;
         let mut limit = k;
+        let mut size = self.grow_basis(&mut solve, n, dim, 0, limit);
         let best = loop {
-            let next = &mut self.start;
-            let from = size;
-            for j in from..limit {
-                // Orthonormal against the basis so far (twice: Gram-Schmidt
-                // loses orthogonality once).
-                for _ in 0..2 {
-                    for i in 0..j {
-                        let qi = &self.q[i * n..(i + 1) * n];
-                        let c = dot(qi, next);
-                        for (a, b) in next.iter_mut().zip(qi) {
-                            *a -= c * b;
-                        }
-                    }
-                }
-                let norm = dot(next, next).sqrt();
-                if norm.is_nan() || norm <= 1e-12 {
-                    break;
-                }
-                let x = &mut self.x[j * dim..(j + 1) * dim];
-                for (xi, a) in x[..n].iter_mut().zip(next.iter()) {
-                    *xi = a / norm;
-                }
-                x[n..].fill(0.0);
-                self.q[j * n..(j + 1) * n].copy_from_slice(&x[..n]);
-                solve(x);
-                next.copy_from_slice(&x[..n]);
-                size = j + 1;
-            }
             if size == 0 {
                 return None;
             }
-            // T = Q^T P Q (symmetrised), its most negative eigenpair.
-            let t = &mut self.t;
-            t.clear();
-            t.resize(size * size, 0.0);
-            for i in 0..size {
-                for j in 0..size {
-                    let qi = &self.q[i * n..(i + 1) * n];
-                    let qj = &self.q[j * n..(j + 1) * n];
-                    let pi = &self.x[i * dim..i * dim + n];
-                    let pj = &self.x[j * dim..j * dim + n];
-                    t[i * size + j] = 0.5 * (dot(qi, pj) + dot(qj, pi));
-                }
-            }
-            self.v.resize(size * size, 0.0);
-            let (theta, best) = most_negative_eigenpair(t, size, &mut self.v);
+            let (theta, best) = self.smallest_ritz_pair(size, n, dim);
             if theta < 0.0 {
                 break best;
             }
@@ -148,6 +106,7 @@ impl RankOne {
             }
             // Nothing in `k` solves: the same Krylov space, extended.
             limit = most;
+            size = self.grow_basis(&mut solve, n, dim, size, limit);
         };
         self.u.fill(0.0);
         self.w.fill(0.0);
@@ -171,6 +130,66 @@ impl RankOne {
         self.denom = 1.0 + self.sigma * gamma;
         self.active = true;
         Some(gamma)
+    }
+
+    /// Extends the orthonormal Krylov basis from `from` to `to` vectors
+    /// (fewer if the space is exhausted), one solve each, the running
+    /// vector in `start`; returns the basis size.
+    fn grow_basis(
+        &mut self,
+        solve: &mut impl FnMut(&mut [f64]),
+        n: usize,
+        dim: usize,
+        from: usize,
+        to: usize,
+    ) -> usize {
+        let next = &mut self.start;
+        for j in from..to {
+            // Orthonormal against the basis so far (twice: Gram-Schmidt
+            // loses orthogonality once).
+            for _ in 0..2 {
+                for i in 0..j {
+                    let qi = &self.q[i * n..(i + 1) * n];
+                    let c = dot(qi, next);
+                    for (a, b) in next.iter_mut().zip(qi) {
+                        *a -= c * b;
+                    }
+                }
+            }
+            let norm = dot(next, next).sqrt();
+            if norm.is_nan() || norm <= 1e-12 {
+                return j;
+            }
+            let x = &mut self.x[j * dim..(j + 1) * dim];
+            for (xi, a) in x[..n].iter_mut().zip(next.iter()) {
+                *xi = a / norm;
+            }
+            x[n..].fill(0.0);
+            self.q[j * n..(j + 1) * n].copy_from_slice(&x[..n]);
+            solve(x);
+            next.copy_from_slice(&x[..n]);
+        }
+        to
+    }
+
+    /// The most negative eigenvalue of `T = Q^T P Q` (symmetrised) over the
+    /// first `size` basis vectors, and the column of `v` holding its
+    /// eigenvector.
+    fn smallest_ritz_pair(&mut self, size: usize, n: usize, dim: usize) -> (f64, usize) {
+        let t = &mut self.t;
+        t.clear();
+        t.resize(size * size, 0.0);
+        for i in 0..size {
+            for j in 0..size {
+                let qi = &self.q[i * n..(i + 1) * n];
+                let qj = &self.q[j * n..(j + 1) * n];
+                let pi = &self.x[i * dim..i * dim + n];
+                let pj = &self.x[j * dim..j * dim + n];
+                t[i * size + j] = 0.5 * (dot(qi, pj) + dot(qj, pi));
+            }
+        }
+        self.v.resize(size * size, 0.0);
+        most_negative_eigenpair(t, size, &mut self.v)
     }
 
     /// `x <- K'^-1 r` from `x = K^-1 r` (Sherman-Morrison-Woodbury), if
